@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.18)
+project(mpsflow VERSION 0.1 LANGUAGES C)
+
+# Optional parts. The core builds and tests without ParaView.
+option(MPSFLOW_CATALYST "Build the ParaView Catalyst adaptor (needs paraview-dev)" OFF)
+option(MPSFLOW_WERROR "Treat warnings as errors" ON)
+option(MPSFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+                    -Wmissing-prototypes -Wvla -Wdouble-promotion)
+if(MPSFLOW_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(MPSFLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+set(HDF5_PREFER_PARALLEL TRUE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CHOLMOD REQUIRED)
+
+# The commit and build type are baked in for summary.json.
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE MPSFLOW_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT MPSFLOW_COMMIT)
+  set(MPSFLOW_COMMIT unknown)
+endif()
+
+add_subdirectory(solver)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,24 @@
+/* checkpoint.h - binary checkpoints for bit-for-bit restart.
+ *
+ * A checkpoint holds everything sim_step reads that is not derived from the case: the
+ * particle arrays (all slots, ghosts included), step, piston front and offset, id counter,
+ * counters, the PPE failure streak, and the steps at which snapshots were written. A
+ * fingerprint of the case (lattice, capacity, boundary kinds, radii, dt) is checked on
+ * read; a mismatch is MPS_ERR_INPUT. The file ends with an FNV-1a checksum, so a truncated
+ * or damaged file is refused. Written atomically. */
+#ifndef MPS_CHECKPOINT_H
+#define MPS_CHECKPOINT_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include "sim.h"
+
+enum mps_status checkpoint_write(const char *path, const struct sim *s, const int64_t *snap_steps,
+				 size_t n_snap) MPS_MUST_CHECK;
+
+/* Read into a sim created from the same case. *snap_steps is malloc'ed (caller frees). */
+enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_steps,
+				size_t *n_snap, FILE *err) MPS_MUST_CHECK;
+
+#endif

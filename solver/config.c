@@ -1,0 +1,932 @@
+/* config.c - a case file (INI) resolved into struct config: the key table, strict parsing,
+ * derived defaults, cross-key checks, and the resolved configuration written back.
+ *
+ * keys[] lists every key once; parsing, config_defaults, config_write, config_print_keys
+ * and docs/case-keys.md all follow it. Defaults are stored as text and parsed like a case
+ * file, so a default cannot disagree with its own range. Debian's libinih splits lines into
+ * section, key and value; its handler gets no line number, so read_line() below counts
+ * lines, and it rejects what inih would take silently: an overlong line (inih would read
+ * its tail as a new line), an indented line (inih would append it to the previous key's
+ * value) and an unknown section (inih never reports a section without keys).
+ *
+ * Each failure gives one message and MPS_ERR_INPUT:
+ *     FILE:LINE: key 'section.name' = 'VALUE': WHAT (allowed: RANGE UNIT)
+ *     --set:N: key 'section.name' = 'VALUE': WHAT (allowed: RANGE UNIT)
+ *     FILE: geometry: ... (config_finish; also "mps:" and "time:"), with each key's line. */
+#include "config.h"
+
+#include <assert.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ini.h>
+
+enum kind { K_REAL, K_INT, K_LONG, K_ULONG, K_BOOL, K_WORD, K_STRING };
+static const char *const kind_names[] = { "real", "integer", "integer", "integer",
+					  "bool", "word", "string" };
+
+enum { B_LO = 1, B_LO_OPEN = 2, B_HI = 4, B_HI_OPEN = 8 }; /* struct key.bounds */
+
+struct key {
+	const char *section, *name;
+	enum kind kind;
+	size_t offset, size;          /* of the member in struct config */
+	const char *unit;             /* "-" = dimensionless */
+	const char *def;              /* default as case text; NULL = derived in config_finish */
+	const char *def_note;         /* shown beside def, or the rule of a derived default */
+	double lo, hi;                /* bounds of numbers, used as flagged in bounds */
+	unsigned bounds;
+	int whole;                    /* a real that must be a whole number */
+	const char *const *words;     /* K_WORD: the choices, index = enum value, NULL-terminated */
+	const char *note;             /* cross-key part of the allowed range (config_finish) */
+	const char *meaning;
+};
+
+#define GT(a) .lo = (a), .bounds = B_LO | B_LO_OPEN
+#define GE(a) .lo = (a), .bounds = B_LO
+#define CC(a, b) .lo = (a), .hi = (b), .bounds = B_LO | B_HI
+#define OC(a, b) .lo = (a), .hi = (b), .bounds = B_LO | B_LO_OPEN | B_HI
+#define CO(a, b) .lo = (a), .hi = (b), .bounds = B_LO | B_HI | B_HI_OPEN
+#define OO(a, b) .lo = (a), .hi = (b), .bounds = B_LO | B_LO_OPEN | B_HI | B_HI_OPEN
+#define ANY .bounds = 0
+#define KEY(sec, nm, kd, member, un, df, mean, ...)                                            \
+	{ .section = (sec), .name = (nm), .kind = (kd), .offset = offsetof(struct config, member), \
+	  .size = sizeof(((struct config *)0)->member), .unit = (un), .def = (df),             \
+	  .meaning = (mean), __VA_ARGS__ }
+
+static const char *const xbc_words[] = { "inflow_outflow", "periodic", NULL };
+static const char *const ybc_words[] = { "slip_wall", "noslip_wall", "periodic", NULL };
+static const char *const initial_words[] = { "rest", "uniform", "taylor_green", NULL };
+static const char *const noslip_words[] = { "mirror", "zero", NULL };
+static const char *const outlet_words[] = { "frozen", "full", NULL };
+static const char *const ppe_words[] = { "cg_jacobi", "cg_ic0", "cholmod", NULL };
+_Static_assert(MPS_X_PERIODIC == 1 && MPS_Y_PERIODIC == 2 && MPS_INIT_TAYLOR_GREEN == 2 &&
+		       MPS_NOSLIP_ZERO == 1 && MPS_OUTLET_FULL == 1 && MPS_PPE_CHOLMOD == 2,
+	       "the word lists follow the enums");
+_Static_assert(sizeof(enum mps_xbc) == sizeof(int) && sizeof(enum mps_ybc) == sizeof(int) &&
+		       sizeof(enum mps_initial) == sizeof(int) &&
+		       sizeof(enum mps_noslip) == sizeof(int) &&
+		       sizeof(enum mps_outlet_velocity) == sizeof(int) &&
+		       sizeof(enum mps_ppe_solver) == sizeof(int),
+	       "word keys are stored through an int");
+
+static const char *const sections[] = { "case", "geometry", "flow", "time", "mps", "solver",
+					"limits", "output", "debug", NULL };
+
+static const struct key keys[] = {
+	KEY("case", "name", K_STRING, name, "-", NULL, "case name, used in output names",
+	    .def_note = "the case file's base name without .ini"),
+
+	KEY("geometry", "d", K_REAL, d, "m", "0.1", "reference length D: the side of the body",
+	    GT(0)),
+	KEY("geometry", "d_over_dx", K_REAL, d_over_dx, "-", "25",
+	    "particles across D: spacing dx = D / d_over_dx", CC(2, 400), .whole = 1),
+	KEY("geometry", "length", K_REAL, length, "m", "2.5",
+	    "domain length, inlet to outlet (snapped to the lattice)", GT(0), .def_note = "25 D"),
+	KEY("geometry", "height", K_REAL, height, "m", "1.2",
+	    "domain height, wall to wall (snapped to the lattice)", GT(0), .def_note = "12 D"),
+	KEY("geometry", "centre_x", K_REAL, centre_x, "m", "0.7",
+	    "body centre x; the lattice is aligned to the body", GT(0), .def_note = "7 D",
+	    .note = "D/2 + re_l from inlet and outlet"),
+	KEY("geometry", "centre_y", K_REAL, centre_y, "m", "0.6",
+	    "body centre y; the lattice is aligned to the body", GT(0), .def_note = "6 D",
+	    .note = "D/2 + re_l from the walls"),
+	KEY("geometry", "x_boundary", K_WORD, x_boundary, "-", "inflow_outflow",
+	    "x ends: piston inflow and pressure outlet, or periodic", .words = xbc_words),
+	KEY("geometry", "y_boundary", K_WORD, y_boundary, "-", "slip_wall",
+	    "y ends: free-slip walls, no-slip walls, or periodic", .words = ybc_words),
+	KEY("geometry", "wall_layers", K_INT, wall_layers, "layers", "3",
+	    "wall particle layers (W1 + dummy WD)", CC(2, 6)),
+
+	KEY("flow", "u", K_REAL, u, "m/s", "0.0004", "inflow and reference velocity U", GE(0),
+	    .note = "0 needs time.dt > 0"),
+	KEY("flow", "nu", K_REAL, nu, "m^2/s", "1e-6", "kinematic viscosity", GT(0)),
+	KEY("flow", "rho", K_REAL, rho, "kg/m^3", "1000", "fluid density", GT(0)),
+	KEY("flow", "body_force_x", K_REAL, body_force_x, "m/s^2", "0",
+	    "uniform body force per mass along x", ANY),
+	KEY("flow", "ramp_time", K_REAL, ramp_time, "s", NULL,
+	    "inflow ramp t_r: U 0.5 (1 - cos(pi t / t_r)) until t_r; 0 = none", GE(0),
+	    .def_note = "2 D/U; 0 if U = 0"),
+	KEY("flow", "initial", K_WORD, initial, "-", "rest",
+	    "initial fluid velocity: rest, uniform U, or the Taylor-Green vortex",
+	    .words = initial_words),
+	KEY("flow", "noslip", K_WORD, noslip, "-", "mirror",
+	    "dummy velocity on no-slip walls: mirrored fluid velocity, or zero",
+	    .words = noslip_words),
+
+	KEY("time", "t_end", K_REAL, t_end, "s", NULL, "simulated end time", GT(0),
+	    .def_note = "50 D/U; must be set if U = 0"),
+	KEY("time", "cfl", K_REAL, cfl, "-", "0.1", "Courant number: dt = cfl dx / U when dt = 0",
+	    OC(0, 1)),
+	KEY("time", "dt", K_REAL, dt, "s", "0",
+	    "fixed time step; 0 = from cfl and the viscous limit", GE(0)),
+
+	KEY("mps", "re_n_over_dx", K_REAL, re_n_over_dx, "-", "2.1",
+	    "number density radius / dx", CC(1.5, 5), .note = "<= re_l_over_dx"),
+	KEY("mps", "re_g_over_dx", K_REAL, re_g_over_dx, "-", "2.1",
+	    "gradient and divergence radius / dx", CC(1.5, 5), .note = "<= re_l_over_dx"),
+	KEY("mps", "re_l_over_dx", K_REAL, re_l_over_dx, "-", "3.1",
+	    "Laplacian radius / dx (PPE and viscosity)", CC(1.5, 5)),
+	KEY("mps", "gamma", K_REAL, gamma_mix, "-", "0.001",
+	    "weight of the number density term in the mixed PPE source", CC(0, 1)),
+	KEY("mps", "collision_over_dx", K_REAL, collision_over_dx, "-", "0.5",
+	    "collision distance / dx; 0 = no collision model", CO(0, 1)),
+	KEY("mps", "restitution", K_REAL, restitution, "-", "0.2",
+	    "restitution coefficient of the collision model", CC(0, 1)),
+	KEY("mps", "outlet_band_over_dx", K_REAL, outlet_band_over_dx, "-", NULL,
+	    "width / dx of the outlet band held at p_out", CC(1, 20),
+	    .def_note = "re_l_over_dx + 1"),
+	KEY("mps", "p_out", K_REAL, p_out, "Pa", "0", "outlet pressure", ANY),
+	KEY("mps", "outlet_velocity", K_WORD, outlet_velocity, "-", "frozen",
+	    "velocity in the outlet band: frozen, or the full update", .words = outlet_words),
+	KEY("mps", "wall_divergence", K_BOOL, wall_divergence, "-", "true",
+	    "keep the div u* source term in the PPE rows of W1 wall particles", ANY),
+
+	KEY("solver", "ppe_solver", K_WORD, ppe_solver, "-", "cg_ic0",
+	    "PPE solver: CG with Jacobi or IC(0) preconditioner, or CHOLMOD (direct)",
+	    .words = ppe_words),
+	KEY("solver", "ppe_tol", K_REAL, ppe_tol, "-", "1e-8",
+	    "relative residual ||b - Ax|| / ||b|| of the CG solvers", OC(0, 1e-2)),
+	KEY("solver", "ppe_max_iter", K_INT, ppe_max_iter, "-", "5000",
+	    "iteration limit of the CG solvers", CC(1, 1e6)),
+	KEY("solver", "eps_rel", K_REAL, eps_rel, "-", "0",
+	    "relative shift added to the PPE matrix diagonal", CC(0, 1e-2)),
+
+	KEY("limits", "max_velocity_over_u", K_REAL, max_velocity_over_u, "-", "20",
+	    "the run stops when a speed exceeds this times U", GT(1)),
+	KEY("limits", "min_density_ratio", K_REAL, min_density_ratio, "-", "0.3",
+	    "the run stops when a fluid n/n0 falls below this", OO(0, 1)),
+	KEY("limits", "ppe_fail_steps", K_INT, ppe_fail_steps, "steps", "10",
+	    "the run stops after this many non-converged PPE solves in a row", GE(1)),
+	KEY("limits", "pool_margin", K_REAL, pool_margin, "columns", "4",
+	    "ghost particle pool capacity, in inflow columns", CC(1, 100)),
+
+	KEY("output", "snapshot_interval", K_REAL, snapshot_interval, "s", NULL,
+	    "simulated time between particle snapshots; 0 = none", GE(0),
+	    .def_note = "10 D/U; t_end / 5 if U = 0"),
+	KEY("output", "checkpoint_interval", K_REAL, checkpoint_interval, "s", NULL,
+	    "simulated time between checkpoints; 0 = only at the end", GE(0),
+	    .def_note = "20 D/U; t_end / 2.5 if U = 0"),
+	KEY("output", "progress_interval", K_REAL, progress_interval, "s", "5",
+	    "wall-clock time between progress lines in the log", GE(0)),
+
+	KEY("debug", "inject_blowup_step", K_LONG, inject_blowup_step, "steps", "0",
+	    "step at which one fluid velocity is set to 1e6 U (tests); 0 = never", GE(0)),
+	KEY("debug", "seed", K_ULONG, seed, "-", "1", "seed of the lattice perturbation (tests)",
+	    GE(0)),
+	KEY("debug", "perturb_over_dx", K_REAL, perturb_over_dx, "-", "0",
+	    "random initial displacement / dx (tests)", CC(0, 0.3)),
+};
+#define NKEYS (sizeof keys / sizeof keys[0])
+_Static_assert(NKEYS <= MPS_CONFIG_MAX_KEYS, "struct config's origin[] holds every key");
+
+/* ---- text helpers ---- */
+
+/* Append printf-style text to the string in buf (n bytes), truncating. */
+__attribute__((format(printf, 3, 4))) static void cat(char *buf, size_t n, const char *fmt, ...)
+{
+	size_t len = strlen(buf);
+	va_list ap;
+
+	if (len + 1 >= n)
+		return;
+	va_start(ap, fmt);
+	vsnprintf(buf + len, n - len, fmt, ap);
+	va_end(ap);
+}
+
+static int name_char(int ch)
+{
+	return ch && strchr("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.+-",
+			    ch) != NULL;
+}
+
+/* The shortest %g text that reads back as exactly v (at most 17 digits), without an
+ * exponent for magnitudes from 1 to 1e17 (1000, not 1e+03). */
+static void format_real(double v, char *buf, size_t n)
+{
+	for (int prec = 1; prec <= 17; prec++) {
+		snprintf(buf, n, "%.*g", prec, v);
+		if (memcmp(&(double){ strtod(buf, NULL) }, &v, sizeof v) == 0)
+			break;
+	}
+	if (strchr(buf, 'e') && fabs(v) >= 1 && fabs(v) < 1e17)
+		snprintf(buf, n, "%.*g", (int)floor(log10(fabs(v))) + 1, v);
+}
+
+static void range_text(const struct key *k, char *buf, size_t n)
+{
+	const char *lo_b = k->bounds & B_LO_OPEN ? "(" : "[";
+	const char *hi_b = k->bounds & B_HI_OPEN ? ")" : "]";
+
+	buf[0] = '\0';
+	switch (k->kind) {
+	case K_BOOL:
+		cat(buf, n, "true | false (or yes | no, on | off, 1 | 0)");
+		break;
+	case K_WORD:
+		for (int i = 0; k->words[i]; i++)
+			cat(buf, n, "%s%s", i ? " | " : "", k->words[i]);
+		break;
+	case K_STRING:
+		cat(buf, n, "1 to %zu of A-Z a-z 0-9 _ . + -", k->size - 1);
+		break;
+	default:
+		if (k->whole)
+			cat(buf, n, "whole number ");
+		if ((k->bounds & B_LO) && (k->bounds & B_HI))
+			cat(buf, n, "%s%s%.15g, %.15g%s", k->whole ? "in " : "", lo_b, k->lo, k->hi,
+			    hi_b);
+		else if (k->bounds & B_LO)
+			cat(buf, n, "%s %.15g", k->bounds & B_LO_OPEN ? ">" : ">=", k->lo);
+		else if (k->bounds & B_HI)
+			cat(buf, n, "%s %.15g", k->bounds & B_HI_OPEN ? "<" : "<=", k->hi);
+		else
+			cat(buf, n, "any");
+	}
+	if (k->note)
+		cat(buf, n, ", %s", k->note);
+}
+
+/* The range followed by the unit, as in "(allowed: ...)". */
+static void allowed_text(const struct key *k, char *buf, size_t n)
+{
+	range_text(k, buf, n);
+	if (strcmp(k->unit, "-") != 0 && k->kind != K_WORD && k->kind != K_BOOL)
+		cat(buf, n, " %s", k->unit);
+}
+
+static void default_text(const struct key *k, char *buf, size_t n)
+{
+	if (k->def && k->def_note)
+		snprintf(buf, n, "%s (%s)", k->def, k->def_note);
+	else
+		snprintf(buf, n, "%s", k->def ? k->def : k->def_note);
+}
+
+static void list_sections(char *buf, size_t n)
+{
+	for (int i = 0; sections[i]; i++)
+		cat(buf, n, "%s[%s]", i ? " " : "", sections[i]);
+}
+
+static int section_known(const char *s, size_t len)
+{
+	for (int i = 0; sections[i]; i++)
+		if (strlen(sections[i]) == len && strncmp(sections[i], s, len) == 0)
+			return 1;
+	return 0;
+}
+
+static int key_find(const char *section, const char *name)
+{
+	for (size_t i = 0; i < NKEYS; i++)
+		if (strcmp(keys[i].section, section) == 0 && strcmp(keys[i].name, name) == 0)
+			return (int)i;
+	return -1;
+}
+
+static int key_at(size_t offset)
+{
+	for (size_t i = 0; i < NKEYS; i++)
+		if (keys[i].offset == offset)
+			return (int)i;
+	assert(!"a member of struct config without a key");
+	return 0;
+}
+
+/* ---- values ---- */
+
+/* A decimal number, all of s: no hex, inf, nan or trailing text. */
+static int parse_real(const char *s, double *v, const char **why)
+{
+	char *end;
+
+	*why = "malformed number";
+	if (s[strspn(s, "0123456789+-.eE")] != '\0')
+		return -1;
+	errno = 0;
+	*v = strtod(s, &end);
+	if (end == s || *end)
+		return -1;
+	if (errno == ERANGE) {
+		*why = "number beyond the range of a double";
+		return -1;
+	}
+	return 0;
+}
+
+/* Decimal digits after an optional sign; a number with a fraction or exponent is
+ * reported as "not an integer", anything else as malformed. */
+static int integer_syntax(const char *s, const char **why)
+{
+	const char *t = s + (*s == '+' || *s == '-');
+	double v;
+
+	if (*t && t[strspn(t, "0123456789")] == '\0')
+		return 0;
+	*why = parse_real(s, &v, why) == 0 ? "not an integer" : "malformed number";
+	return -1;
+}
+
+static int in_bounds(const struct key *k, double v, const char **why)
+{
+	*why = "out of range";
+	if ((k->bounds & B_LO) && (v < k->lo || ((k->bounds & B_LO_OPEN) && !(v > k->lo))))
+		return 0;
+	return !(k->bounds & B_HI) || !(v > k->hi || ((k->bounds & B_HI_OPEN) && !(v < k->hi)));
+}
+
+/* Parse text s as the value of key k, check its range and store it in c. */
+static int key_store(const struct key *k, const char *s, struct config *c, const char **why)
+{
+	static const char *const bool_words[] = { "false", "true", "no", "yes", "off", "on",
+						  "0", "1", NULL };
+	void *p = (char *)c + k->offset;
+	double v;
+	long long i;
+	unsigned long long u;
+
+	if (!*s) {
+		*why = "empty value";
+		return -1;
+	}
+	switch (k->kind) {
+	case K_REAL:
+		if (parse_real(s, &v, why) || !in_bounds(k, v, why))
+			return -1;
+		if (k->whole && fabs(v - round(v)) >= 1e-9) { /* as in config_finish */
+			*why = "not a whole number";
+			return -1;
+		}
+		*(double *)p = v;
+		return 0;
+	case K_INT:
+	case K_LONG:
+		if (integer_syntax(s, why))
+			return -1;
+		errno = 0;
+		i = strtoll(s, NULL, 10);
+		*why = "out of range";
+		if (errno == ERANGE || (k->kind == K_INT && (i < INT_MIN || i > INT_MAX)) ||
+		    i < LONG_MIN || i > LONG_MAX || !in_bounds(k, (double)i, why))
+			return -1;
+		if (k->kind == K_INT)
+			*(int *)p = (int)i;
+		else
+			*(long *)p = (long)i;
+		return 0;
+	case K_ULONG:
+		if (integer_syntax(s, why))
+			return -1;
+		errno = 0;
+		u = strtoull(s, NULL, 10);
+		*why = "out of range";
+		if (*s == '-' || errno == ERANGE || u > ULONG_MAX || !in_bounds(k, (double)u, why))
+			return -1;
+		*(unsigned long *)p = (unsigned long)u;
+		return 0;
+	case K_BOOL:
+		for (int w = 0; bool_words[w]; w++)
+			if (strcmp(s, bool_words[w]) == 0) {
+				*(int *)p = w % 2;
+				return 0;
+			}
+		*why = "not a bool";
+		return -1;
+	case K_WORD:
+		for (int w = 0; k->words[w]; w++)
+			if (strcmp(s, k->words[w]) == 0) {
+				*(int *)p = w;
+				return 0;
+			}
+		*why = "unknown word";
+		return -1;
+	case K_STRING:
+		*why = strlen(s) >= k->size ? "too long" : "bad character";
+		for (size_t n = 0; s[n]; n++)
+			if (n + 1 >= k->size || !name_char((unsigned char)s[n]))
+				return -1;
+		strcpy(p, s);
+		return 0;
+	}
+	return -1;
+}
+
+static void key_format(const struct key *k, const struct config *c, char *buf, size_t n)
+{
+	const void *p = (const char *)c + k->offset;
+	int w;
+
+	switch (k->kind) {
+	case K_REAL: format_real(*(const double *)p, buf, n); break;
+	case K_INT: snprintf(buf, n, "%d", *(const int *)p); break;
+	case K_LONG: snprintf(buf, n, "%ld", *(const long *)p); break;
+	case K_ULONG: snprintf(buf, n, "%lu", *(const unsigned long *)p); break;
+	case K_BOOL: snprintf(buf, n, "%s", *(const int *)p ? "true" : "false"); break;
+	case K_STRING: snprintf(buf, n, "%s", (const char *)p); break;
+	case K_WORD:
+		w = *(const int *)p;
+		for (int i = 0; k->words[i]; i++)
+			if (i == w) {
+				snprintf(buf, n, "%s", k->words[i]);
+				return;
+			}
+		snprintf(buf, n, "(invalid %d)", w);
+		break;
+	}
+}
+
+/* Check a value already in c (set in memory, or derived) against its range. */
+static int key_valid(const struct key *k, const struct config *c, const char **why)
+{
+	const void *p = (const char *)c + k->offset;
+	char text[128];
+
+	switch (k->kind) {
+	case K_REAL: return in_bounds(k, *(const double *)p, why);
+	case K_INT: return in_bounds(k, *(const int *)p, why);
+	case K_LONG: return in_bounds(k, (double)*(const long *)p, why);
+	case K_ULONG: return in_bounds(k, (double)*(const unsigned long *)p, why);
+	case K_BOOL:
+		*why = "not a bool";
+		return *(const int *)p == 0 || *(const int *)p == 1;
+	case K_WORD:
+	case K_STRING:
+		key_format(k, c, text, sizeof text);
+		*why = "invalid";
+		return text[0] != '\0' && text[0] != '(';
+	}
+	return 0;
+}
+
+/* Assign one key from line origin (> 0) of the case file or from --set (origin < 0);
+ * on failure write the message, without its FILE:LINE prefix, to out. */
+static int assign(struct config *c, const char *section, const char *name, const char *value,
+		  int origin, char *out, size_t n)
+{
+	char list[512] = "";
+	const char *why;
+	int i;
+
+	out[0] = '\0';
+	if (!*section || !section_known(section, strlen(section))) {
+		list_sections(list, sizeof list);
+		if (*section)
+			cat(out, n, "key '%s.%s' = '%s': unknown section '[%s]' (allowed: %s)",
+			    section, name, value, section, list);
+		else
+			cat(out, n, "key '%s' = '%s': outside any section (allowed: %s)", name,
+			    value, list);
+		return -1;
+	}
+	i = key_find(section, name);
+	if (i < 0) {
+		for (size_t j = 0; j < NKEYS; j++)
+			if (strcmp(keys[j].section, section) == 0)
+				cat(list, sizeof list, "%s%s", list[0] ? ", " : "", keys[j].name);
+		cat(out, n, "key '%s.%s' = '%s': unknown key (allowed in [%s]: %s)", section, name,
+		    value, section, list);
+		return -1;
+	}
+	if (origin > 0 && c->origin[i] > 0) {
+		cat(out, n, "key '%s.%s' = '%s': duplicate key (first set at line %d)", section,
+		    name, value, c->origin[i]);
+		return -1;
+	}
+	if (origin < 0 && c->origin[i] < 0) {
+		cat(out, n, "key '%s.%s' = '%s': duplicate key (already set by --set:%d)", section,
+		    name, value, -c->origin[i] - 1);
+		return -1;
+	}
+	if (key_store(&keys[i], value, c, &why)) {
+		allowed_text(&keys[i], list, sizeof list);
+		cat(out, n, "key '%s.%s' = '%s': %s (allowed: %s)", section, name, value, why,
+		    list);
+		return -1;
+	}
+	c->origin[i] = origin;
+	return 0;
+}
+
+void config_defaults(struct config *c)
+{
+	const char *why;
+
+	memset(c, 0, sizeof *c);
+	for (size_t i = 0; i < NKEYS; i++) {
+		int ok = keys[i].def == NULL || key_store(&keys[i], keys[i].def, c, &why) == 0;
+
+		assert(ok && "every default lies in its range");
+		(void)ok;
+	}
+}
+
+/* ---- reading a case file ---- */
+
+struct parse {
+	struct config *c;
+	FILE *f;
+	int line;        /* lines read: the line inih is working on */
+	int err_line;    /* line of the first error the reader or handler found; 0 = none */
+	char msg[2048];  /* that error, without the FILE:LINE prefix */
+};
+
+__attribute__((format(printf, 2, 3))) static void fail(struct parse *p, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (p->err_line)
+		return;
+	p->err_line = p->line;
+	va_start(ap, fmt);
+	vsnprintf(p->msg, sizeof p->msg, fmt, ap);
+	va_end(ap);
+}
+
+/* What inih would accept silently: indented lines (continuations), unknown sections
+ * (reported even without keys) and text after a section header. */
+static void check_line(struct parse *p, const char *s)
+{
+	const size_t lead = strspn(s, " \t\r\f\v");
+	const char *t = s + lead, *end, *rest;
+	char list[256] = "";
+
+	if (!*t || *t == ';' || *t == '#')
+		return;
+	if (lead) {
+		fail(p, "indented line '%s': inih would append it to the previous key's value "
+			"(allowed: keys and sections at the start of the line)", t);
+		return;
+	}
+	end = strchr(t, ']');
+	if (*t != '[' || !end)
+		return; /* a key, or a syntax error that inih reports */
+	rest = end + 1 + strspn(end + 1, " \t\r\f\v");
+	list_sections(list, sizeof list);
+	if (!section_known(t + 1, (size_t)(end - t - 1)))
+		fail(p, "unknown section '%.*s' (allowed: %s)", (int)(end - t + 1), t, list);
+	else if (*rest && *rest != ';')
+		fail(p, "text after the section header: '%s' (allowed: a ; comment)", rest);
+}
+
+/* inih's fgets-like reader: one whole line per call, counted; an erroneous line is
+ * handed over empty and ends the stream after it. */
+static char *read_line(char *str, int num, void *stream)
+{
+	struct parse *p = stream;
+	const int max = num - 3; /* inih: "3 more than the longest line" */
+	int ch, len = 0, too_long = 0;
+
+	if (p->err_line)
+		return NULL;
+	while ((ch = getc(p->f)) != EOF && ch != '\n') {
+		if (len < max)
+			str[len++] = (char)ch;
+		else
+			too_long = 1;
+	}
+	if (ch == EOF && len == 0)
+		return NULL;
+	str[len] = '\0';
+	p->line++;
+	if (p->line == 1 && strncmp(str, "\xEF\xBB\xBF", 3) == 0) { /* UTF-8 byte order mark */
+		len -= 3;
+		memmove(str, str + 3, (size_t)len + 1);
+	}
+	if (too_long)
+		fail(p, "line longer than %d characters", max);
+	else
+		check_line(p, str);
+	if (p->err_line)
+		len = 0;
+	str[len] = '\n';
+	str[len + 1] = '\0';
+	return str;
+}
+
+static int on_pair(void *user, const char *section, const char *name, const char *value)
+{
+	struct parse *p = user;
+
+	if (p->err_line)
+		return 1;
+	if (assign(p->c, section, name, value, p->line, p->msg, sizeof p->msg) == 0)
+		return 1;
+	p->err_line = p->line;
+	return 0;
+}
+
+/* Report inih's syntax error at line r, quoting that line. */
+static void report_syntax(FILE *f, const char *path, int r, FILE *err)
+{
+	char text[256];
+	int ch, line = 1, len = 0;
+
+	rewind(f);
+	while (line <= r && (ch = getc(f)) != EOF) {
+		if (ch == '\n')
+			line++;
+		else if (line == r && len < (int)sizeof text - 1)
+			text[len++] = (char)ch;
+	}
+	while (len > 0 && strchr(" \t\r", text[len - 1]))
+		len--;
+	text[len] = '\0';
+	fprintf(err, "%s:%d: syntax error: '%s' (allowed: [section], key = value, ; comment)\n",
+		path, r, text);
+}
+
+enum mps_status config_load(struct config *c, const char *path, FILE *err)
+{
+	struct parse p = { .c = c };
+	enum mps_status st = MPS_OK;
+	int r;
+
+	p.f = fopen(path, "r");
+	if (!p.f) {
+		fprintf(err, "%s: cannot open: %s\n", path, strerror(errno));
+		return MPS_ERR_INPUT;
+	}
+	snprintf(c->path, sizeof c->path, "%s", path);
+	r = ini_parse_stream(read_line, &p, on_pair, &p);
+	if (ferror(p.f)) {
+		fprintf(err, "%s: cannot read: %s\n", path, strerror(errno));
+		st = MPS_ERR_SYSTEM;
+	} else if (r < 0) {
+		fprintf(err, "%s: out of memory while parsing\n", path);
+		st = MPS_ERR_SYSTEM;
+	} else if (r > 0 && (!p.err_line || r < p.err_line)) {
+		report_syntax(p.f, path, r, err);
+		st = MPS_ERR_INPUT;
+	} else if (p.err_line) {
+		fprintf(err, "%s:%d: %s\n", path, p.err_line, p.msg);
+		st = MPS_ERR_INPUT;
+	}
+	fclose(p.f);
+	return st;
+}
+
+/* Copy s[0, len) with surrounding white space removed into out (n bytes); 0 if it fits. */
+static int trimmed(const char *s, size_t len, char *out, size_t n)
+{
+	while (len && strchr(" \t", s[0]))
+		s++, len--;
+	while (len && strchr(" \t", s[len - 1]))
+		len--;
+	if (len >= n)
+		return -1;
+	memcpy(out, s, len);
+	out[len] = '\0';
+	return 0;
+}
+
+enum mps_status config_set(struct config *c, const char *assignment, int index, FILE *err)
+{
+	const char *eq = strchr(assignment, '=');
+	const char *dot = eq ? memchr(assignment, '.', (size_t)(eq - assignment)) : NULL;
+	char section[64], name[64], value[256], msg[2048];
+
+	if (!dot || trimmed(assignment, (size_t)(dot - assignment), section, sizeof section) ||
+	    trimmed(dot + 1, (size_t)(eq - dot - 1), name, sizeof name) ||
+	    trimmed(eq + 1, strlen(eq + 1), value, sizeof value) || !*section || !*name) {
+		fprintf(err, "--set:%d: malformed override '%s' (allowed: section.key=value)\n",
+			index, assignment);
+		return MPS_ERR_INPUT;
+	}
+	if (assign(c, section, name, value, -index - 1, msg, sizeof msg)) {
+		fprintf(err, "--set:%d: %s\n", index, msg);
+		return MPS_ERR_INPUT;
+	}
+	return MPS_OK;
+}
+
+/* ---- derived defaults and cross-key checks ---- */
+
+#define OFF(member) offsetof(struct config, member)
+
+static int is_set(const struct config *c, size_t offset)
+{
+	return c->origin[key_at(offset)] != 0;
+}
+
+struct text { char s[48]; };
+
+/* Where a key got its value: "line 5", "--set:2" or "default". */
+static struct text where(const struct config *c, size_t offset)
+{
+	struct text t;
+	const int o = c->origin[key_at(offset)];
+
+	if (o > 0)
+		snprintf(t.s, sizeof t.s, "line %d", o);
+	else if (o < 0)
+		snprintf(t.s, sizeof t.s, "--set:%d", -o - 1);
+	else
+		snprintf(t.s, sizeof t.s, "default");
+	return t;
+}
+
+/* The case file's base name without .ini, other characters than a name's replaced. */
+static void derive_name(struct config *c)
+{
+	const char *slash = strrchr(c->path, '/'), *base = slash ? slash + 1 : c->path;
+	size_t n = strlen(base);
+
+	if (n >= 4 && strcmp(base + n - 4, ".ini") == 0)
+		n -= 4;
+	if (n >= sizeof c->name)
+		n = sizeof c->name - 1;
+	for (size_t i = 0; i < n; i++)
+		c->name[i] = name_char((unsigned char)base[i]) ? base[i] : '_';
+	c->name[n] = '\0';
+	if (n == 0)
+		snprintf(c->name, sizeof c->name, "case");
+}
+
+static double real_at(const struct config *c, size_t offset)
+{
+	return *(const double *)(const void *)((const char *)c + offset);
+}
+
+/* The body centre along one axis: inside the domain and, unless the axis is periodic,
+ * at least D/2 + re_l from both ends, else the body or its Laplacian stencil would
+ * reach a wall, the inlet or the outlet. */
+static int centre_ok(const struct config *c, const char *file, FILE *err, size_t centre_off,
+		     size_t extent_off, int periodic, const char *lo_end, const char *hi_end)
+{
+	const char *key = keys[key_at(centre_off)].name, *ext = keys[key_at(extent_off)].name;
+	const double centre = real_at(c, centre_off), extent = real_at(c, extent_off);
+	const double dx = config_dx(c), margin = 0.5 * c->d + c->re_l_over_dx * dx;
+	const double gap = fmin(centre, extent - centre);
+	const char *end = centre < extent - centre ? lo_end : hi_end;
+
+	if (!(centre < extent)) {
+		fprintf(err, "%s: geometry: geometry.%s = %g m (%s) lies outside the domain "
+			"(allowed: 0 < %s < geometry.%s = %g m (%s))\n", file, key, centre,
+			where(c, centre_off).s, key, ext, extent, where(c, extent_off).s);
+		return 0;
+	}
+	if (periodic || gap >= margin - 1e-9 * dx)
+		return 1;
+	fprintf(err, "%s: geometry: geometry.%s = %g m (%s) is %g m from the %s: the body would "
+		"touch it (allowed: D/2 + re_l_over_dx dx = %g m or more from both ends, ", file,
+		key, centre, where(c, centre_off).s, gap, end, margin);
+	if (extent < 2 * margin)
+		fprintf(err, "impossible as geometry.%s = %g m (%s) < %g m)\n", ext, extent,
+			where(c, extent_off).s, 2 * margin);
+	else
+		fprintf(err, "%g <= %s <= %g m)\n", margin, key, extent - margin);
+	return 0;
+}
+
+/* A periodic direction must hold the Laplacian stencil and its image without overlap. */
+static int periodic_ok(const struct config *c, const char *file, FILE *err, size_t offset)
+{
+	const char *extent_key = keys[key_at(offset)].name;
+	const double dx = config_dx(c), extent = real_at(c, offset);
+	const int need = 2 * (int)ceil(c->re_l_over_dx) + 1;
+
+	if (extent / dx >= need - 1e-9)
+		return 1;
+	fprintf(err, "%s: geometry: geometry.%s = %g m (%s) holds %g spacings dx = %g m, too few "
+		"for a periodic direction (allowed: %s >= (2 ceil(re_l_over_dx) + 1) dx = %g m)\n",
+		file, extent_key, extent, where(c, offset).s, extent / dx, dx, extent_key,
+		need * dx);
+	return 0;
+}
+
+enum mps_status config_finish(struct config *c, FILE *err)
+{
+	const char *file = c->path[0] ? c->path : "(defaults)";
+	const double D = c->d, U = c->u;
+	char text[128], allowed[512];
+	const char *why;
+
+	if (!(U > 0) && !(c->dt > 0)) {
+		fprintf(err, "%s: time: flow.u = %g m/s (%s) needs a fixed step, but "
+			"time.dt = %g s (%s) (allowed: flow.u > 0, or time.dt > 0)\n", file, U,
+			where(c, OFF(u)).s, c->dt, where(c, OFF(dt)).s);
+		return MPS_ERR_INPUT;
+	}
+	if (!is_set(c, OFF(name)))
+		derive_name(c);
+	if (!is_set(c, OFF(t_end))) {
+		if (!(U > 0)) {
+			fprintf(err, "%s: time: time.t_end must be set as flow.u = 0 (%s) "
+				"(allowed: t_end > 0 s; its default 50 D/U needs U > 0)\n", file,
+				where(c, OFF(u)).s);
+			return MPS_ERR_INPUT;
+		}
+		c->t_end = 50 * D / U;
+	}
+	if (!is_set(c, OFF(ramp_time)))
+		c->ramp_time = U > 0 ? 2 * D / U : 0;
+	if (!is_set(c, OFF(snapshot_interval)))
+		c->snapshot_interval = U > 0 ? 10 * D / U : c->t_end / 5;
+	if (!is_set(c, OFF(checkpoint_interval)))
+		c->checkpoint_interval = U > 0 ? 20 * D / U : c->t_end / 2.5;
+	if (!is_set(c, OFF(outlet_band_over_dx)))
+		c->outlet_band_over_dx = c->re_l_over_dx + 1;
+
+	/* Values may have been changed in memory since they were parsed; derived ones are new. */
+	for (size_t i = 0; i < NKEYS; i++) {
+		why = NULL;
+		if (key_valid(&keys[i], c, &why))
+			continue;
+		key_format(&keys[i], c, text, sizeof text);
+		allowed_text(&keys[i], allowed, sizeof allowed);
+		fprintf(err, "%s: key '%s.%s' = %s (%s): %s (allowed: %s)\n", file, keys[i].section,
+			keys[i].name, text, where(c, keys[i].offset).s, why, allowed);
+		return MPS_ERR_INPUT;
+	}
+
+	if (fabs(c->d_over_dx - round(c->d_over_dx)) >= 1e-9) {
+		fprintf(err, "%s: geometry: geometry.d_over_dx = %.17g (%s) must be a whole "
+			"number, the body spans whole spacings "
+			"(allowed: whole number in [2, 400])\n",
+			file, c->d_over_dx, where(c, OFF(d_over_dx)).s);
+		return MPS_ERR_INPUT;
+	}
+	for (int g = 0; g < 2; g++) {
+		const double re = g ? c->re_g_over_dx : c->re_n_over_dx;
+		const char *key = g ? "re_g_over_dx" : "re_n_over_dx";
+
+		if (re > c->re_l_over_dx) {
+			fprintf(err, "%s: mps: mps.%s = %g (%s) exceeds mps.re_l_over_dx = %g (%s) "
+				"(allowed: %s <= re_l_over_dx)\n", file, key, re,
+				where(c, g ? OFF(re_g_over_dx) : OFF(re_n_over_dx)).s,
+				c->re_l_over_dx, where(c, OFF(re_l_over_dx)).s, key);
+			return MPS_ERR_INPUT;
+		}
+	}
+	if ((c->x_boundary == MPS_X_PERIODIC && !periodic_ok(c, file, err, OFF(length))) ||
+	    (c->y_boundary == MPS_Y_PERIODIC && !periodic_ok(c, file, err, OFF(height))))
+		return MPS_ERR_INPUT;
+	if (!centre_ok(c, file, err, OFF(centre_x), OFF(length), c->x_boundary == MPS_X_PERIODIC,
+		       "inlet at x = 0", "outlet at x = length") ||
+	    !centre_ok(c, file, err, OFF(centre_y), OFF(height), c->y_boundary == MPS_Y_PERIODIC,
+		       "wall at y = 0", "wall at y = height"))
+		return MPS_ERR_INPUT;
+	return MPS_OK;
+}
+
+/* ---- the table and the resolved configuration as text ---- */
+
+void config_print_keys(FILE *f)
+{
+	static const char *const head[5] = { "key", "type", "unit", "default", "allowed" };
+	char col[5][256];
+	int w[5];
+
+	for (int j = 0; j < 5; j++)
+		w[j] = (int)strlen(head[j]);
+	for (int pass = 0; pass < 2; pass++) {
+		if (pass)
+			fprintf(f, "%-*s  %-*s  %-*s  %-*s  %-*s  meaning\n", w[0], head[0], w[1],
+				head[1], w[2], head[2], w[3], head[3], w[4], head[4]);
+		for (size_t i = 0; i < NKEYS; i++) {
+			const struct key *k = &keys[i];
+
+			snprintf(col[0], sizeof col[0], "%s.%s", k->section, k->name);
+			snprintf(col[1], sizeof col[1], "%s", kind_names[k->kind]);
+			snprintf(col[2], sizeof col[2], "%s", k->unit);
+			default_text(k, col[3], sizeof col[3]);
+			range_text(k, col[4], sizeof col[4]);
+			for (int j = 0; j < 5 && !pass; j++)
+				if ((int)strlen(col[j]) > w[j])
+					w[j] = (int)strlen(col[j]);
+			if (pass)
+				fprintf(f, "%-*s  %-*s  %-*s  %-*s  %-*s  %s\n", w[0], col[0],
+					w[1], col[1], w[2], col[2], w[3], col[3], w[4], col[4],
+					k->meaning);
+		}
+	}
+}
+
+void config_write(const struct config *c, FILE *f)
+{
+	const char *section = "";
+	char value[128];
+
+	fprintf(f, "; mpsflow: resolved configuration of case '%s'\n", c->name);
+	fprintf(f, "; \"; default\" marks the keys that kept their default value\n");
+	for (size_t i = 0; i < NKEYS; i++) {
+		const struct key *k = &keys[i];
+
+		if (strcmp(k->section, section) != 0)
+			fprintf(f, "\n[%s]\n", section = k->section);
+		key_format(k, c, value, sizeof value);
+		fprintf(f, "%s = %s", k->name, value);
+		if (c->origin[i] == 0 && k->def)
+			fprintf(f, " ; default");
+		else if (c->origin[i] == 0)
+			fprintf(f, " ; default: %s", k->def_note);
+		fputc('\n', f);
+	}
+}

@@ -1,0 +1,114 @@
+/* main.c - the mpsflow command line. Maps statuses to the documented exit codes:
+ *   0 success, 1 system/I-O error, 2 invalid input (case file, option, restart file),
+ *   3 numerical failure, 4 stopped by SIGINT/SIGTERM (checkpoint written),
+ *   5 capacity exhausted (particle pool, neighbour slots). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config.h"
+#include "run.h"
+
+static const char USAGE[] =
+	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"
+	"                        [--restart CHECKPOINT] [--quiet]\n"
+	"       mpsflow check CASE [--set SECTION.KEY=VALUE]...\n"
+	"       mpsflow check --keys\n"
+	"       mpsflow --help | --version\n"
+	"\n"
+	"run     advance the case; outputs in DIR (default runs/NAME, or the checkpoint's\n"
+	"        folder with --restart): config.ini, diagnostics.csv, snapshots/*.hdf,\n"
+	"        particles.hdf.series (open it in ParaView), checkpoint.bin, summary.json\n"
+	"check   print the resolved configuration, snapped extents, particle counts, memory,\n"
+	"        time step, step count and planned outputs; --keys prints every case key\n"
+	"--steps N   stop after N steps (a checkpoint is written at the end)\n"
+	"--restart F continue from checkpoint F, bit for bit as the uninterrupted run\n"
+	"--quiet     no progress lines\n"
+	"\n"
+	"exit codes: 0 ok, 1 system error, 2 invalid input, 3 numerical failure,\n"
+	"            4 interrupted (checkpoint written), 5 capacity exhausted\n";
+
+static int usage_error(const char *msg, const char *arg)
+{
+	fprintf(stderr, "mpsflow: %s%s%s\n\n%s", msg, arg ? ": " : "", arg ? arg : "", USAGE);
+	return 2;
+}
+
+int main(int argc, char **argv)
+{
+	if (argc < 2)
+		return usage_error("missing command", NULL);
+	if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+		fputs(USAGE, stdout);
+		return 0;
+	}
+	if (!strcmp(argv[1], "--version")) {
+		printf("mpsflow %s (%s)\n", MPSFLOW_COMMIT, MPSFLOW_BUILD_TYPE);
+		return 0;
+	}
+	const char *cmd = argv[1];
+	int is_run = !strcmp(cmd, "run"), is_check = !strcmp(cmd, "check");
+	if (!is_run && !is_check)
+		return usage_error("unknown command", cmd);
+	if (is_check && argc == 3 && !strcmp(argv[2], "--keys")) {
+		config_print_keys(stdout);
+		return 0;
+	}
+	const char *case_path = NULL;
+	struct run_options o = {.max_steps = -1};
+	const char *sets[256];
+	int nset = 0;
+	for (int a = 2; a < argc; a++) {
+		const char *s = argv[a];
+		int more = a + 1 < argc;
+		if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+			fputs(USAGE, stdout);
+			return 0;
+		} else if (!strcmp(s, "--set") && more) {
+			if (nset == 256)
+				return usage_error("too many --set options", NULL);
+			sets[nset++] = argv[++a];
+		} else if (!strcmp(s, "--out") && more && is_run) {
+			o.out_dir = argv[++a];
+		} else if (!strcmp(s, "--restart") && more && is_run) {
+			o.restart = argv[++a];
+		} else if (!strcmp(s, "--steps") && more && is_run) {
+			char *end;
+			o.max_steps = strtol(argv[++a], &end, 10);
+			if (*end || o.max_steps < 0)
+				return usage_error("--steps needs a non-negative integer", argv[a]);
+		} else if (!strcmp(s, "--quiet") && is_run) {
+			o.quiet = 1;
+		} else if (s[0] == '-') {
+			return usage_error("unknown or incomplete option", s);
+		} else if (!case_path) {
+			case_path = s;
+		} else {
+			return usage_error("more than one case file", s);
+		}
+	}
+	if (!case_path)
+		return usage_error("missing case file", NULL);
+
+	struct config cfg;
+	config_defaults(&cfg);
+	enum mps_status rc = config_load(&cfg, case_path, stderr);
+	for (int k = 0; rc == MPS_OK && k < nset; k++)
+		rc = config_set(&cfg, sets[k], k + 1, stderr);
+	if (rc == MPS_OK)
+		rc = config_finish(&cfg, stderr);
+	if (rc != MPS_OK)
+		return mps_exit_code(rc);
+
+	if (is_check)
+		return mps_exit_code(run_check(&cfg, stdout, stderr));
+
+	char command[4096];
+	size_t len = 0;
+	command[0] = 0;
+	for (int a = 0; a < argc && len + 2 < sizeof command; a++)
+		len += (size_t)snprintf(command + len, sizeof command - len, "%s%s", a ? " " : "",
+					argv[a]);
+	o.command = command;
+	return mps_exit_code(run_case(&cfg, &o, stderr));
+}

@@ -1,0 +1,190 @@
+/* neighbours.c - cell grid (counting sort) and fixed-slot neighbour lists. */
+#include "neighbours.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
+				  size_t max_per, struct neighbours **out)
+{
+	struct neighbours *nb = calloc(1, sizeof *nb);
+	if (!nb)
+		return MPS_ERR_SYSTEM;
+	nb->box = *box;
+	nb->cutoff = cutoff;
+	nb->ncx = (int)floor(box->lx / cutoff);
+	nb->ncy = (int)floor(box->ly / cutoff);
+	if (nb->ncx < 1)
+		nb->ncx = 1;
+	if (nb->ncy < 1)
+		nb->ncy = 1;
+	/* Periodic directions need three cells for the 3x3 scan to see each image once. */
+	if ((box->periodic_x && nb->ncx < 3) || (box->periodic_y && nb->ncy < 3)) {
+		free(nb);
+		return MPS_ERR_INPUT;
+	}
+	nb->cell = fmax(box->lx / nb->ncx, box->ly / nb->ncy);
+	nb->capacity = capacity;
+	nb->max_per = max_per;
+	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
+	nb->cell_start = calloc(ncell + 1, sizeof(uint32_t));
+	nb->cell_items = calloc(capacity + 1, sizeof(uint32_t));
+	nb->cell_of = calloc(capacity + 1, sizeof(uint32_t));
+	nb->count = calloc(capacity + 1, sizeof(uint32_t));
+	nb->list = calloc(capacity * max_per + 1, sizeof(uint32_t));
+	if (!nb->cell_start || !nb->cell_items || !nb->cell_of || !nb->count || !nb->list) {
+		neighbours_destroy(&nb);
+		return MPS_ERR_SYSTEM;
+	}
+	*out = nb;
+	return MPS_OK;
+}
+
+void neighbours_destroy(struct neighbours **pnb)
+{
+	if (!pnb || !*pnb)
+		return;
+	struct neighbours *nb = *pnb;
+	free(nb->cell_start), free(nb->cell_items), free(nb->cell_of), free(nb->count);
+	free(nb->list), free(nb);
+	*pnb = NULL;
+}
+
+static int cell_coord(double v, double v0, double cellw, int n, int periodic)
+{
+	int c = (int)floor((v - v0) / cellw);
+	if (periodic) {
+		c %= n;
+		if (c < 0)
+			c += n;
+	} else if (c < 0) {
+		c = 0;
+	} else if (c >= n) {
+		c = n - 1;
+	}
+	return c;
+}
+
+/* Cell widths: the grid covers lx, ly exactly in periodic directions. */
+static double cell_w(const struct neighbours *nb, int axis)
+{
+	return axis == 0 ? nb->box.lx / nb->ncx : nb->box.ly / nb->ncy;
+}
+
+enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p, size_t *worst)
+{
+	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
+	double wx = cell_w(nb, 0), wy = cell_w(nb, 1);
+	for (size_t c = 0; c <= ncell; c++)
+		nb->cell_start[c] = 0;
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] == MPS_GHOST) {
+			nb->cell_of[i] = UINT32_MAX;
+			continue;
+		}
+		int cx = cell_coord(p->x[i], nb->box.x0, wx, nb->ncx, nb->box.periodic_x);
+		int cy = cell_coord(p->y[i], nb->box.y0, wy, nb->ncy, nb->box.periodic_y);
+		uint32_t c = (uint32_t)cy * (uint32_t)nb->ncx + (uint32_t)cx;
+		nb->cell_of[i] = c;
+		nb->cell_start[c + 1]++;
+	}
+	for (size_t c = 0; c < ncell; c++)
+		nb->cell_start[c + 1] += nb->cell_start[c];
+	/* Stable counting sort: items of a cell in increasing slot order. */
+	for (size_t i = 0; i < p->count; i++) {
+		uint32_t c = nb->cell_of[i];
+		if (c != UINT32_MAX)
+			nb->cell_items[nb->cell_start[c]++] = (uint32_t)i;
+	}
+	for (size_t c = ncell; c > 0; c--)
+		nb->cell_start[c] = nb->cell_start[c - 1];
+	nb->cell_start[0] = 0;
+
+	const double rc2 = nb->cutoff * nb->cutoff;
+	long overflow = -1;
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		uint32_t c = nb->cell_of[i];
+		uint32_t k = 0;
+		if (c != UINT32_MAX) {
+			int cx = (int)(c % (uint32_t)nb->ncx), cy = (int)(c / (uint32_t)nb->ncx);
+			uint32_t *li = nb->list + i * nb->max_per;
+			for (int oy = -1; oy <= 1; oy++) {
+				int yy = cy + oy;
+				if (nb->box.periodic_y)
+					yy = (yy + nb->ncy) % nb->ncy;
+				else if (yy < 0 || yy >= nb->ncy)
+					continue;
+				for (int ox = -1; ox <= 1; ox++) {
+					int xx = cx + ox;
+					if (nb->box.periodic_x)
+						xx = (xx + nb->ncx) % nb->ncx;
+					else if (xx < 0 || xx >= nb->ncx)
+						continue;
+					uint32_t cc = (uint32_t)yy * (uint32_t)nb->ncx + (uint32_t)xx;
+					for (uint32_t s = nb->cell_start[cc]; s < nb->cell_start[cc + 1]; s++) {
+						uint32_t j = nb->cell_items[s];
+						if (j == i)
+							continue;
+						double dx, dy;
+						box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+						if (dx * dx + dy * dy < rc2) {
+							if (k < nb->max_per)
+								li[k] = j;
+							k++;
+						}
+					}
+				}
+			}
+			if (k > nb->max_per) {
+#pragma omp critical(mps_nb_overflow)
+				if (overflow < 0 || (long)i < overflow)
+					overflow = (long)i;
+				k = (uint32_t)nb->max_per;
+			}
+		}
+		nb->count[i] = k;
+	}
+	if (overflow >= 0) {
+		if (worst)
+			*worst = (size_t)overflow;
+		return MPS_ERR_CAPACITY;
+	}
+	return MPS_OK;
+}
+
+size_t neighbours_query(const struct neighbours *nb, const struct particles *p, double x,
+			double y, double radius, uint32_t *out, size_t cap)
+{
+	double wx = cell_w(nb, 0), wy = cell_w(nb, 1);
+	int cx = cell_coord(x, nb->box.x0, wx, nb->ncx, nb->box.periodic_x);
+	int cy = cell_coord(y, nb->box.y0, wy, nb->ncy, nb->box.periodic_y);
+	size_t k = 0;
+	double r2 = radius * radius;
+	for (int oy = -1; oy <= 1; oy++) {
+		int yy = cy + oy;
+		if (nb->box.periodic_y)
+			yy = (yy + nb->ncy) % nb->ncy;
+		else if (yy < 0 || yy >= nb->ncy)
+			continue;
+		for (int ox = -1; ox <= 1; ox++) {
+			int xx = cx + ox;
+			if (nb->box.periodic_x)
+				xx = (xx + nb->ncx) % nb->ncx;
+			else if (xx < 0 || xx >= nb->ncx)
+				continue;
+			uint32_t cc = (uint32_t)yy * (uint32_t)nb->ncx + (uint32_t)xx;
+			for (uint32_t s = nb->cell_start[cc]; s < nb->cell_start[cc + 1]; s++) {
+				uint32_t j = nb->cell_items[s];
+				double dx, dy;
+				box_sep(&nb->box, p->x[j] - x, p->y[j] - y, &dx, &dy);
+				if (dx * dx + dy * dy < r2) {
+					if (k < cap)
+						out[k] = j;
+					k++;
+				}
+			}
+		}
+	}
+	return k;
+}

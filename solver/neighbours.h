@@ -1,0 +1,76 @@
+/* neighbours.h - cell grid and per-particle neighbour lists.
+ *
+ * Step 0 of the design note: a bucket grid with cells no smaller than the cut-off, then for
+ * every active (non-ghost) particle the list of active particles within the cut-off
+ * (re_max plus a skin, so that lists built at r^n serve the operators at r*). Lists are
+ * stored in fixed slots of max_per entries per particle; a particle with more neighbours is
+ * MPS_ERR_CAPACITY (clustering), never silent truncation. Each list is in cell-scan order,
+ * so results are the same whatever the thread count. Periodic directions use the minimum
+ * image. */
+#ifndef MPS_NEIGHBOURS_H
+#define MPS_NEIGHBOURS_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "particles.h"
+#include "status.h"
+
+/* The box that positions live in: periodic lengths where periodic. */
+struct box {
+	int periodic_x, periodic_y;
+	double x0, y0; /* lower-left corner of the cell grid (m) */
+	double lx, ly; /* extent of the cell grid (m); the period where periodic */
+};
+
+/* Separation r_j - r_i under the minimum-image rule. */
+static inline void box_sep(const struct box *b, double dx, double dy, double *ox, double *oy)
+{
+	if (b->periodic_x) {
+		if (dx > 0.5 * b->lx)
+			dx -= b->lx;
+		else if (dx < -0.5 * b->lx)
+			dx += b->lx;
+	}
+	if (b->periodic_y) {
+		if (dy > 0.5 * b->ly)
+			dy -= b->ly;
+		else if (dy < -0.5 * b->ly)
+			dy += b->ly;
+	}
+	*ox = dx, *oy = dy;
+}
+
+struct neighbours {
+	struct box box;
+	double cutoff;       /* m */
+	double cell;         /* m, cell side >= cutoff */
+	int ncx, ncy;        /* cells per direction */
+	size_t capacity;     /* particles */
+	size_t max_per;      /* list slots per particle */
+	uint32_t *cell_start; /* ncx*ncy + 1 */
+	uint32_t *cell_items; /* capacity */
+	uint32_t *cell_of;    /* capacity: cell of each particle, UINT32_MAX for ghosts */
+	uint32_t *count;      /* capacity: neighbours of i */
+	uint32_t *list;       /* capacity * max_per */
+};
+
+enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
+				  size_t max_per, struct neighbours **out) MPS_MUST_CHECK;
+void neighbours_destroy(struct neighbours **nb);
+
+/* Rebuild the grid and every list from the current positions. On MPS_ERR_CAPACITY,
+ * *worst receives the slot of a particle with too many neighbours. */
+enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p,
+				 size_t *worst) MPS_MUST_CHECK;
+
+/* Active particles within radius of (x, y) (radius <= cutoff), using the grid of the last
+ * build; at most cap are written to out; returns how many there are. */
+size_t neighbours_query(const struct neighbours *nb, const struct particles *p, double x,
+			double y, double radius, uint32_t *out, size_t cap);
+
+static inline const uint32_t *neighbours_of(const struct neighbours *nb, size_t i)
+{
+	return nb->list + i * nb->max_per;
+}
+
+#endif

@@ -1,0 +1,110 @@
+/* operators.c - MPS number density, gradient, divergence and Laplacian (see operators.h). */
+#include "operators.h"
+
+#include "kernel.h"
+
+#define FOR_SELECTED(p, s)                                                                  \
+	_Pragma("omp parallel for schedule(static)") for (size_t i = 0; i < (p)->count; i++) \
+		if (MPS_MASK((p)->type[i]) & (s).at)
+
+void op_number_density(const struct particles *p, const struct neighbours *nb, double re,
+		       struct op_sel s, double *n)
+{
+	FOR_SELECTED(p, s)
+	{
+		const uint32_t *li = neighbours_of(nb, i);
+		double sum = 0.0;
+		for (uint32_t k = 0; k < nb->count[i]; k++) {
+			uint32_t j = li[k];
+			if (!(MPS_MASK(p->type[j]) & s.over))
+				continue;
+			double dx, dy;
+			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+			sum += kernel_w(sqrt(dx * dx + dy * dy), re);
+		}
+		n[i] = sum;
+	}
+}
+
+void op_divergence(const struct particles *p, const struct neighbours *nb, double re, double n0,
+		   struct op_sel s, const double *u, const double *v, double *div)
+{
+	const double c = 2.0 / n0;
+	FOR_SELECTED(p, s)
+	{
+		const uint32_t *li = neighbours_of(nb, i);
+		double sum = 0.0;
+		for (uint32_t k = 0; k < nb->count[i]; k++) {
+			uint32_t j = li[k];
+			if (!(MPS_MASK(p->type[j]) & s.over))
+				continue;
+			double dx, dy;
+			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+			double r2 = dx * dx + dy * dy;
+			double r = sqrt(r2);
+			if (r >= re || r2 <= 0.0)
+				continue;
+			sum += (dx * (u[j] - u[i]) + dy * (v[j] - v[i])) / r2 * kernel_w(r, re);
+		}
+		div[i] = c * sum;
+	}
+}
+
+void op_gradient(const struct particles *p, const struct neighbours *nb, double re, double n0,
+		 struct op_sel s, const double *f, int minimum, double *gx, double *gy)
+{
+	const double c = 2.0 / n0;
+	FOR_SELECTED(p, s)
+	{
+		const uint32_t *li = neighbours_of(nb, i);
+		double fhat = f[i];
+		if (minimum) {
+			for (uint32_t k = 0; k < nb->count[i]; k++) {
+				uint32_t j = li[k];
+				if (!(MPS_MASK(p->type[j]) & s.over))
+					continue;
+				double dx, dy;
+				box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+				if (dx * dx + dy * dy < re * re && f[j] < fhat)
+					fhat = f[j];
+			}
+		}
+		double sx = 0.0, sy = 0.0;
+		for (uint32_t k = 0; k < nb->count[i]; k++) {
+			uint32_t j = li[k];
+			if (!(MPS_MASK(p->type[j]) & s.over))
+				continue;
+			double dx, dy;
+			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+			double r2 = dx * dx + dy * dy;
+			double r = sqrt(r2);
+			if (r >= re || r2 <= 0.0)
+				continue;
+			double w = (f[j] - fhat) / r2 * kernel_w(r, re);
+			sx += w * dx;
+			sy += w * dy;
+		}
+		gx[i] = c * sx;
+		gy[i] = c * sy;
+	}
+}
+
+void op_laplacian(const struct particles *p, const struct neighbours *nb, double re, double n0,
+		  double lambda, struct op_sel s, const double *f, double *lap)
+{
+	const double c = 4.0 / (lambda * n0);
+	FOR_SELECTED(p, s)
+	{
+		const uint32_t *li = neighbours_of(nb, i);
+		double sum = 0.0;
+		for (uint32_t k = 0; k < nb->count[i]; k++) {
+			uint32_t j = li[k];
+			if (!(MPS_MASK(p->type[j]) & s.over))
+				continue;
+			double dx, dy;
+			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+			sum += kernel_w(sqrt(dx * dx + dy * dy), re) * (f[j] - f[i]);
+		}
+		lap[i] = c * sum;
+	}
+}

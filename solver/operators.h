@@ -1,0 +1,38 @@
+/* operators.h - the MPS particle operators (paper section 1), in gather form.
+ *
+ * Each function writes only slot i of its outputs for the particles it covers, so loops
+ * are thread-safe and deterministic. Sums run over the neighbour lists (non-ghost
+ * particles) with r < re; d = 2 throughout.
+ *   number density   n_i      = sum_j W(r_ij; re)                                (eq. 5)
+ *   gradient         <grad f> = d/n0 sum_j (f_j - fhat_i) r_ij/|r_ij|^2 W      (eq. 6)
+ *                    fhat_i = min(f_i, min_j f_j) for the minimum-pressure form, f_i otherwise
+ *   divergence       <div u>  = d/n0 sum_j (r_ij . u_ij)/|r_ij|^2 W            (eq. 7)
+ *   Laplacian        <lap f>  = 2d/(lambda n0) sum_j W (f_j - f_i)             (eq. 8) */
+#ifndef MPS_OPERATORS_H
+#define MPS_OPERATORS_H
+
+#include <stdint.h>
+#include "neighbours.h"
+#include "particles.h"
+
+/* Bit mask of particle types: (1 << MPS_FLUID) | ... */
+#define MPS_MASK(t) (1u << (t))
+#define MPS_MASK_ACTIVE (MPS_MASK(MPS_FLUID) | MPS_MASK(MPS_WALL1) | MPS_MASK(MPS_DUMMY))
+
+/* Which particles an operator is evaluated at (i) and which it sums over (j). */
+struct op_sel {
+	unsigned at;    /* type mask of i */
+	unsigned over;  /* type mask of j */
+};
+
+void op_number_density(const struct particles *p, const struct neighbours *nb, double re,
+		       struct op_sel s, double *n);
+void op_divergence(const struct particles *p, const struct neighbours *nb, double re, double n0,
+		   struct op_sel s, const double *u, const double *v, double *div);
+/* minimum != 0: the minimum-pressure form. */
+void op_gradient(const struct particles *p, const struct neighbours *nb, double re, double n0,
+		 struct op_sel s, const double *f, int minimum, double *gx, double *gy);
+void op_laplacian(const struct particles *p, const struct neighbours *nb, double re, double n0,
+		  double lambda, struct op_sel s, const double *f, double *lap);
+
+#endif

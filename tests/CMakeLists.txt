@@ -1,0 +1,30 @@
+# Unit tests: one executable per module, each against an independent reference (label
+# unit). Analytic flow tests (label analytic) and integration tests that run the mpsflow
+# binary (label integration) follow. Validation runs are labelled validation and are not
+# part of the default suite (scripts/validate.sh).
+set(MPS_UNIT_TESTS test_kernel test_operators test_neighbours test_config test_io test_ppe)
+foreach(t ${MPS_UNIT_TESTS} test_flows)
+  add_executable(${t} ${t}.c)
+  target_link_libraries(${t} PRIVATE mpsflow_core mpsflow_hdf5)
+  target_compile_definitions(${t} PRIVATE _POSIX_C_SOURCE=200809L)
+  add_test(NAME ${t} COMMAND ${t})
+endforeach()
+set_tests_properties(${MPS_UNIT_TESTS} PROPERTIES LABELS unit)
+set_tests_properties(test_flows PROPERTIES LABELS analytic)
+
+# Integration: the binary end to end (tests/cli_tests.sh NAME BINARY SOURCE_DIR).
+foreach(t channel restart signal bad_input blowup check)
+  add_test(NAME cli_${t}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh ${t} $<TARGET_FILE:mpsflow>
+                   ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli_${t} PROPERTIES LABELS integration)
+endforeach()
+
+# ParaView opens a run's output (needs pvpython from Debian's paraview package).
+find_program(PVPYTHON pvpython)
+if(PVPYTHON)
+  add_test(NAME pv_output
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh paraview $<TARGET_FILE:mpsflow>
+                   ${CMAKE_SOURCE_DIR} ${PVPYTHON})
+  set_tests_properties(pv_output PROPERTIES LABELS "integration;paraview")
+endif()

@@ -1,0 +1,167 @@
+#!/usr/bin/env bash
+# cli_tests.sh - integration tests that run the mpsflow binary end to end.
+# usage: cli_tests.sh NAME MPSFLOW SOURCE_DIR [PVPYTHON]
+#   channel    a coarse channel run: exit 0, outputs present, u = U to 0.5 % after the ramp,
+#              fluid count within one inflow column, mean |n-n0|/n0 < 1 %
+#   restart    40 steps in one go == 20 steps + restart + 20 steps, bit for bit (checkpoint
+#              file and every non-timing diagnostics column)
+#   signal     SIGTERM writes a checkpoint and exits 4; the run resumes from it
+#   bad_input  each class of bad input: exit 2, one message naming file, line and key,
+#              nothing written
+#   blowup     an injected velocity blow-up stops with exit 3 naming step and particle id;
+#              earlier snapshots are kept
+#   check      `check` prints the snapped extents and counts of the paper's D/dx = 25 channel
+#              (design note section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
+#              625 x 300 fluid); `check --keys` lists every key
+#   paraview   pvpython opens a run's particles.hdf.series (tests/pv_check_output.py)
+set -u
+name=$1 bin=$2 src=$3 pv=${4:-}
+work=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-cli.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+fails=0 passes=0
+ok() { passes=$((passes + 1)); echo "PASS $*"; }
+bad() { fails=$((fails + 1)); echo "FAIL $*"; }
+expect() { if eval "$1"; then ok "$2"; else bad "$2"; fi; }
+finish() { echo "$passes passed, $fails failed"; [ "$fails" -eq 0 ]; exit $?; }
+
+# a 10D x 6D channel at D/dx = 10 (6,000 fluid particles): seconds per hundred steps
+case_file=$src/cases/channel-d10.ini
+small=(--set geometry.length=1.0 --set geometry.height=0.6 --set geometry.centre_x=0.3
+       --set geometry.centre_y=0.3)
+csv_col() { awk -F, -v c="$2" 'NR==1{for(i=1;i<=NF;i++) if($i==c) k=i; next} {v=$k} END{print v}' "$1"; }
+json_val() { sed -n "s/^  \"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p" "$1"; }
+
+case $name in
+channel)
+	out=$work/channel
+	"$bin" run "$case_file" "${small[@]}" --set flow.ramp_time=125 --set time.t_end=500 \
+		--set output.snapshot_interval=125 --out "$out" --quiet
+	expect "[ $? -eq 0 ]" "run exits 0"
+	for f in config.ini diagnostics.csv particles.hdf.series checkpoint.bin summary.json \
+		snapshots/s_00000000.hdf snapshots/s_00000200.hdf; do
+		expect "[ -s '$out/$f' ]" "output $f written"
+	done
+	expect "[ \$(json_val '$out/summary.json' exit_reason) = completed ]" "summary: completed"
+	expect "[ \$(json_val '$out/summary.json' steps) = 200 ]" "summary: 200 steps"
+	u=$(csv_col "$out/diagnostics.csv" u_mean_m_s)
+	expect "awk 'BEGIN{exit !(($u/0.0004 - 1)^2 < 0.005^2)}'" "mean u = U to 0.5 % (u/U = $(awk "BEGIN{print $u/0.0004}"))"
+	nd=$(csv_col "$out/diagnostics.csv" nd_dev_mean)
+	expect "awk 'BEGIN{exit !($nd < 0.01)}'" "mean |n-n0|/n0 = $nd < 1 %"
+	range=$(awk -F, 'NR>1{if(min==""||$3<min)min=$3; if($3>max)max=$3} END{print max-min}' "$out/diagnostics.csv")
+	expect "[ $range -le 59 ]" "fluid count range $range within one inflow column (59)"
+	"$bin" check "$out/config.ini" >/dev/null
+	expect "[ $? -eq 0 ]" "the written config.ini is a valid case file"
+	;;
+restart)
+	common=("${small[@]}" --set flow.initial=uniform --set flow.ramp_time=0
+		--set output.snapshot_interval=25 --set output.checkpoint_interval=1000 --quiet)
+	"$bin" run "$case_file" "${common[@]}" --steps 40 --out "$work/a" &&
+	"$bin" run "$case_file" "${common[@]}" --steps 20 --out "$work/b" &&
+	cp -r "$work/b" "$work/c" &&
+	"$bin" run "$case_file" "${common[@]}" --steps 20 --restart "$work/c/checkpoint.bin"
+	expect "[ $? -eq 0 ]" "runs and restart exit 0"
+	expect "cmp -s '$work/a/checkpoint.bin' '$work/c/checkpoint.bin'" \
+		"checkpoint after 40 steps identical to 20 + restart + 20"
+	expect "cmp -s <(cut -d, -f1-16 '$work/a/diagnostics.csv') <(cut -d, -f1-16 '$work/c/diagnostics.csv')" \
+		"diagnostics identical (all non-timing columns, 40 rows)"
+	expect "cmp -s '$work/a/particles.hdf.series' '$work/c/particles.hdf.series'" "snapshot series identical"
+	expect "[ \$(json_val '$work/c/summary.json' steps) = 40 ]" "restarted summary counts 40 steps"
+	;;
+signal)
+	out=$work/sig
+	"$bin" run "$case_file" "${small[@]}" --out "$out" --quiet &
+	pid=$!
+	for _ in $(seq 300); do
+		[ "$(wc -l <"$out/diagnostics.csv" 2>/dev/null || echo 0)" -gt 6 ] && break
+		sleep 0.1
+	done
+	kill -TERM $pid
+	wait $pid
+	rc=$?
+	expect "[ $rc -eq 4 ]" "SIGTERM: exit code 4 (got $rc)"
+	expect "[ -s '$out/checkpoint.bin' ]" "checkpoint written"
+	expect "[ \$(json_val '$out/summary.json' exit_reason) = interrupted ]" "summary: interrupted"
+	steps=$(json_val "$out/summary.json" steps)
+	rows=$(($(wc -l <"$out/diagnostics.csv") - 1))
+	expect "[ '$rows' = '$steps' ]" "diagnostics flushed to the checkpoint's step ($rows rows, $steps steps)"
+	"$bin" run "$case_file" "${small[@]}" --restart "$out/checkpoint.bin" --steps 3 --quiet
+	expect "[ $? -eq 0 ]" "resumes from the checkpoint"
+	expect "[ \$(json_val '$out/summary.json' steps) = $((steps + 3)) ]" "resumed run advanced 3 steps"
+	;;
+bad_input)
+	# each: case-file body, expected stderr pattern
+	try() {
+		local label=$1 body=$2 pattern=$3
+		shift 3
+		printf '%s\n' "$body" >"$work/bad.ini"
+		local err
+		err=$("$bin" run "$work/bad.ini" --out "$work/out_$label" --quiet "$@" 2>&1 >/dev/null)
+		local rc=$?
+		expect "[ $rc -eq 2 ]" "$label: exit 2 (got $rc)"
+		expect "printf '%s' \"\$err\" | grep -q -- \"$pattern\"" "$label: message '$err'"
+		expect "[ \$(printf '%s\n' \"\$err\" | wc -l) -eq 1 ]" "$label: one message"
+		expect "[ ! -e '$work/out_$label' ]" "$label: nothing written"
+	}
+	try unknown_key $'[geometry]\nd = 0.1\nwidth = 3' "bad.ini:3: key 'geometry.width'"
+	try unknown_section $'[geometry]\nd = 0.1\n[mesh]\nx = 1' "bad.ini:3:"
+	try duplicate_key $'[time]\ncfl = 0.1\n\ncfl = 0.2' "bad.ini:4: key 'time.cfl'"
+	try malformed_number $'[flow]\nnu = 1e-6x' "bad.ini:2: key 'flow.nu'"
+	try out_of_range $'[time]\ncfl = 5' "bad.ini:2: key 'time.cfl'.*allowed"
+	try bad_word $'[geometry]\ny_boundary = sticky' "bad.ini:2: key 'geometry.y_boundary'"
+	try d_over_dx_fraction $'[geometry]\nd_over_dx = 12.5' "bad.ini:2: key 'geometry.d_over_dx'"
+	try body_outside $'[geometry]\ncentre_x = 3.0' "geometry.*centre_x"
+	try set_unknown $'[time]\ncfl = 0.1' "--set:1: key 'time.cflx'" --set time.cflx=0.2
+	try set_malformed $'[time]\ncfl = 0.1' "--set:1" --set timecfl
+	err=$("$bin" run "$work/missing.ini" --out "$work/out_missing" 2>&1)
+	expect "[ $? -eq 2 ]" "missing case file: exit 2"
+	expect "[ ! -e '$work/out_missing' ]" "missing case file: nothing written"
+	head -c 1000 /dev/urandom >"$work/junk.bin"
+	err=$("$bin" run "$case_file" "${small[@]}" --restart "$work/junk.bin" --out "$work/out_junk" 2>&1)
+	expect "[ $? -eq 2 ]" "bad checkpoint: exit 2 ($err)"
+	expect "[ ! -e '$work/out_junk' ]" "bad checkpoint: nothing written"
+	"$bin" run "$case_file" "${small[@]}" --steps 2 --out "$work/other" --quiet
+	err=$("$bin" run "$case_file" --restart "$work/other/checkpoint.bin" --out "$work/out_mismatch" 2>&1)
+	expect "[ $? -eq 2 ]" "checkpoint of another geometry: exit 2"
+	expect "printf '%s' \"\$err\" | grep -q 'does not match the case'" "checkpoint mismatch message"
+	err=$("$bin" run "$case_file" --steps abc 2>&1)
+	expect "[ $? -eq 2 ]" "bad option value: exit 2"
+	;;
+blowup)
+	out=$work/blow
+	err=$("$bin" run "$case_file" "${small[@]}" --set debug.inject_blowup_step=5 \
+		--set output.snapshot_interval=1 --out "$out" --quiet 2>&1)
+	rc=$?
+	expect "[ $rc -eq 3 ]" "injected blow-up: exit 3 (got $rc)"
+	expect "printf '%s' \"\$err\" | grep -q 'step 5: velocity blow-up at fluid particle id [0-9]'" \
+		"message names step, particle id and quantity"
+	expect "[ \$(json_val '$out/summary.json' exit_code) = 3 ]" "summary: exit_code 3"
+	expect "[ -s '$out/snapshots/s_00000004.hdf' ]" "last good snapshot (step 4) kept"
+	expect "[ ! -e '$out/snapshots/s_00000005.hdf' ]" "no snapshot of the failed step"
+	expect "[ -s '$out/fail_step_00000005.hdf' ]" "state at failure written apart"
+	expect "! ls '$out'/snapshots/*.tmp >/dev/null 2>&1" "no temporary files left"
+	;;
+check)
+	out=$("$bin" check "$src/cases/channel.ini")
+	expect "[ $? -eq 0 ]" "check exits 0"
+	expect "printf '%s' \"\$out\" | grep -q 'piston front x = -0.002 m'" "piston front snapped to x_c - 175.5 dx"
+	expect "printf '%s' \"\$out\" | grep -q 'wall W1 rows y = -0.002 and 1.202 m'" "W1 rows at y_c -/+ 150.5 dx"
+	expect "printf '%s' \"\$out\" | grep -q 'fluid 187500,'" "625 x 300 fluid particles"
+	expect "printf '%s' \"\$out\" | grep -q '300 fluid rows'" "inflow column of 300"
+	expect "printf '%s' \"\$out\" | grep -q 'chosen dt = 1 s = 0.004 D/U'" "dt from CFL 0.1"
+	keys=$("$bin" check --keys | grep -c '^[a-z]*\.[a-z_]* ')
+	expect "[ $keys -ge 40 ]" "check --keys lists $keys keys"
+	;;
+paraview)
+	out=$work/pv
+	"$bin" run "$case_file" "${small[@]}" --steps 30 --set output.snapshot_interval=25 \
+		--out "$out" --quiet
+	expect "[ $? -eq 0 ]" "run exits 0"
+	"$pv" "$src/tests/pv_check_output.py" "$out"
+	expect "[ $? -eq 0 ]" "pvpython reads the output (pv_check_output.py)"
+	;;
+*)
+	echo "unknown test $name"
+	exit 2
+	;;
+esac
+finish

@@ -1,0 +1,521 @@
+/* test_config.c - tests of config.c.
+ *
+ * A case file that sets every key to a non-default value is read and each member checked
+ * against the literal it was written from; the defaults are checked against the paper's
+ * set-up (D = 0.1 m, D/dx = 25, 25 D x 12 D, centre (7 D, 6 D), U = 0.0004 m/s) with the
+ * derived ones computed here; config_write -> config_load must give every member back
+ * bit for bit. Each error class must return MPS_ERR_INPUT with one message line that
+ * names the file (or --set:N), the line and the key. Exit status: 0 when all pass. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "config.h"
+#include "unit.h"
+
+static char dir[] = "/tmp/test_config.XXXXXX";
+
+/* Exact equality: the values compared were parsed from the same text or round-tripped. */
+static int same(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+/* Relative closeness, for derived defaults computed here in a different order. */
+static int close_to(double a, double b) { return a - b <= 1e-12 * b && b - a <= 1e-12 * b; }
+
+/* Write text to dir/name; path receives the file's path. */
+static void write_case(const char *name, const char *text, char *path, size_t n)
+{
+	FILE *f;
+
+	snprintf(path, n, "%s/%s", dir, name);
+	f = fopen(path, "w");
+	if (!f || fputs(text, f) < 0 || fclose(f) != 0) {
+		perror(path);
+		exit(1);
+	}
+}
+
+/* An error stream in memory. */
+struct capture { FILE *f; char *text; size_t len; };
+
+static FILE *capture_open(struct capture *cap)
+{
+	cap->text = NULL;
+	cap->f = open_memstream(&cap->text, &cap->len);
+	if (!cap->f) {
+		perror("open_memstream");
+		exit(1);
+	}
+	return cap->f;
+}
+
+static const char *capture_close(struct capture *cap)
+{
+	fclose(cap->f);
+	return cap->text;
+}
+
+/* One message line holding each of the NULL-terminated strings. */
+static void check_message(const char *label, const char *msg, ...)
+{
+	const char *nl = strchr(msg, '\n');
+	const char *want;
+	va_list ap;
+
+	CHECK(nl && nl[1] == '\0', "%s: one message line, got '%s'", label, msg);
+	va_start(ap, msg);
+	while ((want = va_arg(ap, const char *)))
+		CHECK(strstr(msg, want) != NULL, "%s: message lacks '%s': %s", label, want, msg);
+	va_end(ap);
+}
+
+/* A case file whose line `line` config_load must reject, naming key. */
+static void expect_load_error(const char *label, const char *text, int line, const char *key,
+			      const char *also)
+{
+	char path[256], where[300];
+	struct capture cap;
+	struct config c;
+	enum mps_status st;
+
+	write_case("error.ini", text, path, sizeof path);
+	config_defaults(&c);
+	st = config_load(&c, path, capture_open(&cap));
+	capture_close(&cap);
+	CHECK(st == MPS_ERR_INPUT, "%s: status %d, want MPS_ERR_INPUT", label, (int)st);
+	snprintf(where, sizeof where, "%s:%d: ", path, line);
+	check_message(label, cap.text, where, key, also, (const char *)NULL);
+	free(cap.text);
+}
+
+/* A case file that loads but config_finish must reject, naming key and its line. */
+static void expect_finish_error(const char *label, const char *text, int line, const char *key,
+				const char *also)
+{
+	char path[256], where[300], line_text[32];
+	struct capture cap;
+	struct config c;
+	enum mps_status st;
+
+	write_case("error.ini", text, path, sizeof path);
+	config_defaults(&c);
+	st = config_load(&c, path, stderr);
+	CHECK(st == MPS_OK, "%s: config_load status %d", label, (int)st);
+	st = config_finish(&c, capture_open(&cap));
+	capture_close(&cap);
+	CHECK(st == MPS_ERR_INPUT, "%s: status %d, want MPS_ERR_INPUT", label, (int)st);
+	snprintf(where, sizeof where, "%s: ", path);
+	snprintf(line_text, sizeof line_text, "(line %d)", line);
+	check_message(label, cap.text, where, line_text, key, also, (const char *)NULL);
+	free(cap.text);
+}
+
+/* An override config_set must reject as --set:index. */
+static void expect_set_error(const char *label, const char *assignment, int index,
+			     const char *key, const char *also)
+{
+	char where[32];
+	struct capture cap;
+	struct config c;
+	enum mps_status st;
+
+	config_defaults(&c);
+	st = config_set(&c, assignment, index, capture_open(&cap));
+	capture_close(&cap);
+	CHECK(st == MPS_ERR_INPUT, "%s: status %d, want MPS_ERR_INPUT", label, (int)st);
+	snprintf(where, sizeof where, "--set:%d: ", index);
+	check_message(label, cap.text, where, key, also, (const char *)NULL);
+	free(cap.text);
+}
+
+/* Every member but the bookkeeping (path, origin). */
+static void check_same(const char *label, const struct config *a, const struct config *b)
+{
+#define SAME_REAL(m) CHECK(same(a->m, b->m), "%s: " #m " %.17g != %.17g", label, a->m, b->m)
+#define SAME_INT(m) CHECK(a->m == b->m, "%s: " #m " %ld != %ld", label, (long)a->m, (long)b->m)
+	CHECK(strcmp(a->name, b->name) == 0, "%s: name '%s' != '%s'", label, a->name, b->name);
+	SAME_REAL(d); SAME_REAL(d_over_dx); SAME_REAL(length); SAME_REAL(height);
+	SAME_REAL(centre_x); SAME_REAL(centre_y); SAME_INT(x_boundary); SAME_INT(y_boundary);
+	SAME_INT(wall_layers);
+	SAME_REAL(u); SAME_REAL(nu); SAME_REAL(rho); SAME_REAL(body_force_x); SAME_REAL(ramp_time);
+	SAME_INT(initial); SAME_INT(noslip);
+	SAME_REAL(t_end); SAME_REAL(cfl); SAME_REAL(dt);
+	SAME_REAL(re_n_over_dx); SAME_REAL(re_g_over_dx); SAME_REAL(re_l_over_dx);
+	SAME_REAL(gamma_mix); SAME_REAL(collision_over_dx); SAME_REAL(restitution);
+	SAME_REAL(outlet_band_over_dx); SAME_REAL(p_out); SAME_INT(outlet_velocity);
+	SAME_INT(wall_divergence);
+	SAME_INT(ppe_solver); SAME_REAL(ppe_tol); SAME_INT(ppe_max_iter); SAME_REAL(eps_rel);
+	SAME_REAL(max_velocity_over_u); SAME_REAL(min_density_ratio); SAME_INT(ppe_fail_steps);
+	SAME_REAL(pool_margin);
+	SAME_REAL(snapshot_interval); SAME_REAL(checkpoint_interval); SAME_REAL(progress_interval);
+	SAME_INT(inject_blowup_step);
+	CHECK(a->seed == b->seed, "%s: seed %lu != %lu", label, a->seed, b->seed);
+	SAME_REAL(perturb_over_dx);
+#undef SAME_REAL
+#undef SAME_INT
+}
+
+/* config_write c, read it back into a fresh config, finish it and compare. */
+static void round_trip(const char *label, const struct config *c)
+{
+	char path[256], text[16384];
+	struct config back;
+	FILE *f;
+	size_t n;
+
+	snprintf(path, sizeof path, "%s/written.ini", dir);
+	f = fopen(path, "w");
+	if (!f) {
+		perror(path);
+		exit(1);
+	}
+	config_write(c, f);
+	fclose(f);
+	config_defaults(&back);
+	CHECK(config_load(&back, path, stderr) == MPS_OK, "%s: written file reads back", label);
+	CHECK(config_finish(&back, stderr) == MPS_OK, "%s: written file finishes", label);
+	check_same(label, c, &back);
+	for (int i = 0; i < 44; i++)
+		CHECK(back.origin[i] > 0, "%s: key %d read back from the file", label, i);
+	f = fopen(path, "r");
+	n = f ? fread(text, 1, sizeof text - 1, f) : 0;
+	if (f)
+		fclose(f);
+	text[n] = '\0';
+	CHECK(strstr(text, "\n[case]\n") && strstr(text, "\n[debug]\n") &&
+		      strstr(text, "[geometry]") < strstr(text, "[flow]"),
+	      "%s: sections in order", label);
+}
+
+static const char good_case[] =
+	"; every key set, none to its default\n"
+	"[case]\n"
+	"name = channel-1\n"
+	"\n"
+	"[geometry]\n"
+	"d = 0.05            ; inline comment\n"
+	"d_over_dx = 20\n"
+	"length = 1.0\n"
+	"height = 0.6\n"
+	"centre_x = 0.3\n"
+	"centre_y = 0.30000000000000004\n"
+	"x_boundary = periodic\n"
+	"y_boundary = noslip_wall\n"
+	"wall_layers = 4\n"
+	"[flow]\n"
+	"u = 0.001\n"
+	"nu = 1.5e-6\n"
+	"rho = 998.2071\n"
+	"body_force_x = -2.5e-4\n"
+	"ramp_time = 0\n"
+	"initial = taylor_green\n"
+	"noslip = zero\n"
+	"[time]\n"
+	"t_end = 100\n"
+	"cfl = 0.25\n"
+	"dt = 1e-3\n"
+	"[mps]\n"
+	"re_n_over_dx = 2.4\n"
+	"re_g_over_dx = 2.6\n"
+	"re_l_over_dx = 3.5\n"
+	"gamma = 0.01\n"
+	"collision_over_dx = 0\n"
+	"restitution = 1\n"
+	"outlet_band_over_dx = 5\n"
+	"p_out = -12.5\n"
+	"outlet_velocity = full\n"
+	"wall_divergence = no\n"
+	"[solver]\n"
+	"ppe_solver = cholmod\n"
+	"ppe_tol = 1e-10\n"
+	"ppe_max_iter = 200\n"
+	"eps_rel = 1e-6\n"
+	"[limits]\n"
+	"max_velocity_over_u = 50\n"
+	"min_density_ratio = 0.5\n"
+	"ppe_fail_steps = 3\n"
+	"pool_margin = 8.5\n"
+	"[output]\n"
+	"snapshot_interval = 0\n"
+	"checkpoint_interval = 12.5\n"
+	"progress_interval = 0.5\n"
+	"[debug]\n"
+	"inject_blowup_step = 1000\n"
+	"seed = 4294967295\n"
+	"perturb_over_dx = 0.2\n"
+	"; a repeated section is allowed, a repeated key is not\n"
+	"[geometry]\n";
+
+static void test_good_case(void)
+{
+	char path[256], *text;
+	size_t len;
+	struct config c;
+	FILE *f;
+
+	write_case("good.ini", good_case, path, sizeof path);
+	config_defaults(&c);
+	CHECK(config_load(&c, path, stderr) == MPS_OK, "good case loads");
+	CHECK(config_finish(&c, stderr) == MPS_OK, "good case finishes");
+	CHECK(strcmp(c.name, "channel-1") == 0, "name '%s'", c.name);
+	CHECK(same(c.d, 0.05) && same(c.d_over_dx, 20) && same(c.length, 1.0) &&
+		      same(c.height, 0.6) && same(c.centre_x, 0.3) &&
+		      same(c.centre_y, 0.30000000000000004),
+	      "geometry reals");
+	CHECK(c.x_boundary == MPS_X_PERIODIC && c.y_boundary == MPS_Y_NOSLIP &&
+		      c.wall_layers == 4,
+	      "geometry words and layers");
+	CHECK(same(c.u, 0.001) && same(c.nu, 1.5e-6) && same(c.rho, 998.2071) &&
+		      same(c.body_force_x, -2.5e-4) && same(c.ramp_time, 0),
+	      "flow reals");
+	CHECK(c.initial == MPS_INIT_TAYLOR_GREEN && c.noslip == MPS_NOSLIP_ZERO, "flow words");
+	CHECK(same(c.t_end, 100) && same(c.cfl, 0.25) && same(c.dt, 1e-3), "time");
+	CHECK(same(c.re_n_over_dx, 2.4) && same(c.re_g_over_dx, 2.6) &&
+		      same(c.re_l_over_dx, 3.5) && same(c.gamma_mix, 0.01) &&
+		      same(c.collision_over_dx, 0) && same(c.restitution, 1) &&
+		      same(c.outlet_band_over_dx, 5) && same(c.p_out, -12.5),
+	      "mps reals");
+	CHECK(c.outlet_velocity == MPS_OUTLET_FULL && c.wall_divergence == 0, "mps word, bool");
+	CHECK(c.ppe_solver == MPS_PPE_CHOLMOD && same(c.ppe_tol, 1e-10) && c.ppe_max_iter == 200 &&
+		      same(c.eps_rel, 1e-6),
+	      "solver");
+	CHECK(same(c.max_velocity_over_u, 50) && same(c.min_density_ratio, 0.5) &&
+		      c.ppe_fail_steps == 3 && same(c.pool_margin, 8.5),
+	      "limits");
+	CHECK(same(c.snapshot_interval, 0) && same(c.checkpoint_interval, 12.5) &&
+		      same(c.progress_interval, 0.5),
+	      "output");
+	CHECK(c.inject_blowup_step == 1000 && c.seed == 4294967295UL &&
+		      same(c.perturb_over_dx, 0.2),
+	      "debug");
+	CHECK(c.origin[0] == 3 && c.origin[1] == 6, "origins are the lines (%d, %d)", c.origin[0],
+	      c.origin[1]);
+	round_trip("round trip, every key set", &c);
+	f = open_memstream(&text, &len);
+	config_write(&c, f);
+	fclose(f);
+	CHECK(strstr(text, " ; default") == NULL, "no '; default' mark when every key is set");
+	free(text);
+
+	/* An override replaces a file value and is marked as such. */
+	CHECK(config_set(&c, " time.dt = 2e-3 ", 1, stderr) == MPS_OK, "--set after the file");
+	CHECK(same(c.dt, 2e-3), "--set value %g", c.dt);
+	CHECK(config_finish(&c, stderr) == MPS_OK, "finish after --set");
+	round_trip("round trip after --set", &c);
+}
+
+static void test_defaults(void)
+{
+	const double D = 0.1, U = 0.0004;
+	char path[256], *text;
+	size_t len;
+	struct config c;
+	FILE *f;
+
+	config_defaults(&c);
+	CHECK(config_finish(&c, stderr) == MPS_OK, "defaults finish");
+	CHECK(same(c.d, 0.1) && same(c.d_over_dx, 25) && same(c.length, 2.5) &&
+		      same(c.height, 1.2) && same(c.centre_x, 0.7) && same(c.centre_y, 0.6),
+	      "default geometry: the paper's 25 D x 12 D, centre (7 D, 6 D)");
+	CHECK(c.x_boundary == MPS_X_INFLOW_OUTFLOW && c.y_boundary == MPS_Y_SLIP &&
+		      c.wall_layers == 3,
+	      "default boundaries");
+	CHECK(same(c.u, 0.0004) && same(c.nu, 1e-6) && same(c.rho, 1000) &&
+		      same(c.body_force_x, 0) && c.initial == MPS_INIT_REST &&
+		      c.noslip == MPS_NOSLIP_MIRROR,
+	      "default flow");
+	CHECK(close_to(c.ramp_time, 2 * D / U) && close_to(c.t_end, 50 * D / U) &&
+		      close_to(c.snapshot_interval, 10 * D / U) &&
+		      close_to(c.checkpoint_interval, 20 * D / U),
+	      "derived times: ramp %g, t_end %g, snapshots %g, checkpoints %g", c.ramp_time,
+	      c.t_end, c.snapshot_interval, c.checkpoint_interval);
+	CHECK(same(c.cfl, 0.1) && same(c.dt, 0), "default time step");
+	CHECK(same(c.re_n_over_dx, 2.1) && same(c.re_g_over_dx, 2.1) &&
+		      same(c.re_l_over_dx, 3.1) && same(c.gamma_mix, 0.001) &&
+		      same(c.collision_over_dx, 0.5) && same(c.restitution, 0.2) &&
+		      close_to(c.outlet_band_over_dx, 4.1) && same(c.p_out, 0) &&
+		      c.outlet_velocity == MPS_OUTLET_FROZEN && c.wall_divergence == 1,
+	      "default mps");
+	CHECK(c.ppe_solver == MPS_PPE_CG_IC0 && same(c.ppe_tol, 1e-8) && c.ppe_max_iter == 5000 &&
+		      same(c.eps_rel, 0),
+	      "default solver");
+	CHECK(same(c.max_velocity_over_u, 20) && same(c.min_density_ratio, 0.3) &&
+		      c.ppe_fail_steps == 10 && same(c.pool_margin, 4),
+	      "default limits");
+	CHECK(same(c.progress_interval, 5) && c.inject_blowup_step == 0 && c.seed == 1 &&
+		      same(c.perturb_over_dx, 0),
+	      "default output and debug");
+	for (int i = 0; i < 44; i++)
+		CHECK(c.origin[i] == 0, "key %d kept its default", i);
+
+	f = open_memstream(&text, &len);
+	config_write(&c, f);
+	fclose(f);
+	CHECK(strstr(text, "\nrho = 1000 ; default\n") != NULL, "'; default' marks: %s", text);
+	CHECK(strstr(text, "\nramp_time = 500 ; default: 2 D/U") != NULL, "derived default marked");
+	free(text);
+	round_trip("round trip, defaults", &c);
+
+	/* The derived name is the file's base name; derived times follow this file's D and U. */
+	write_case("cyl-25.ini", "[geometry]\nd = 0.2\n[flow]\nu = 0.01\n", path, sizeof path);
+	config_defaults(&c);
+	CHECK(config_load(&c, path, stderr) == MPS_OK && config_finish(&c, stderr) == MPS_OK,
+	      "small case loads");
+	CHECK(strcmp(c.name, "cyl-25") == 0, "name from the file: '%s'", c.name);
+	CHECK(close_to(c.ramp_time, 2 * 0.2 / 0.01) && close_to(c.t_end, 50 * 0.2 / 0.01),
+	      "derived from the file's D and U: %g %g", c.ramp_time, c.t_end);
+
+	/* U = 0 with a fixed step: the intervals follow t_end. */
+	write_case("still.ini", "[flow]\nu = 0\n[time]\ndt = 0.01\nt_end = 10\n", path,
+		   sizeof path);
+	config_defaults(&c);
+	CHECK(config_load(&c, path, stderr) == MPS_OK && config_finish(&c, stderr) == MPS_OK,
+	      "U = 0 with dt and t_end loads");
+	CHECK(same(c.ramp_time, 0) && close_to(c.snapshot_interval, 2) &&
+		      close_to(c.checkpoint_interval, 4),
+	      "U = 0 derived: %g %g %g", c.ramp_time, c.snapshot_interval, c.checkpoint_interval);
+}
+
+static void test_print_keys(void)
+{
+	char *text;
+	size_t len;
+	int lines = 0;
+	FILE *f = open_memstream(&text, &len);
+
+	config_print_keys(f);
+	fclose(f);
+	for (const char *s = text; (s = strchr(s, '\n')); s++)
+		lines++;
+	CHECK(lines == 45, "config_print_keys: header + 44 keys, got %d lines", lines);
+	CHECK(strstr(text, "\ngeometry.d_over_dx ") && strstr(text, "\nmps.gamma ") &&
+		      strstr(text, "\ndebug.perturb_over_dx "),
+	      "config_print_keys names section.key");
+	free(text);
+}
+
+static void test_errors(void)
+{
+	char path[256];
+	struct capture cap;
+	struct config c;
+	enum mps_status st;
+
+	expect_load_error("unknown key", "[geometry]\nd = 0.1\nfoo = 1\n", 3, "'geometry.foo'",
+			  "unknown key");
+	expect_load_error("unknown section", "[case]\nname = x\n\n[bogus]\nd = 1\n", 4, "[bogus]",
+			  "unknown section");
+	expect_load_error("key outside a section", "d = 0.1\n", 1, "'d'", "outside");
+	expect_load_error("duplicate key in a repeated section",
+			  "[geometry]\nd = 0.1\n[flow]\nu = 1\n[geometry]\nd = 0.2\n", 6,
+			  "'geometry.d'", "first set at line 2");
+	expect_load_error("malformed number", "[geometry]\nd = 0.1abc\n", 2, "'geometry.d'",
+			  "malformed number");
+	expect_load_error("nan", "[flow]\n\nnu = nan\n", 3, "'flow.nu'", "malformed number");
+	expect_load_error("inf", "[flow]\nnu = inf\n", 2, "'flow.nu'", "malformed number");
+	expect_load_error("hex", "[flow]\nrho = 0x10\n", 2, "'flow.rho'", "malformed number");
+	expect_load_error("empty value", "[flow]\nrho =\n", 2, "'flow.rho'", "empty");
+	expect_load_error("integer 2.5", "[geometry]\n; layers\nwall_layers = 2.5\n", 3,
+			  "'geometry.wall_layers'", "not an integer");
+	expect_load_error("integer junk", "[solver]\nppe_max_iter = 10x\n", 2,
+			  "'solver.ppe_max_iter'", "malformed number");
+	expect_load_error("bad word", "[geometry]\ny_boundary = sticky\n", 2,
+			  "'geometry.y_boundary'", "slip_wall | noslip_wall | periodic");
+	expect_load_error("bad bool", "[mps]\nwall_divergence = maybe\n", 2,
+			  "'mps.wall_divergence'", "not a bool");
+	expect_load_error("out of range", "[time]\ncfl = 1.5\n", 2, "'time.cfl'",
+			  "out of range (allowed: (0, 1])");
+	expect_load_error("integer out of range", "[geometry]\nwall_layers = 7\n", 2,
+			  "'geometry.wall_layers'", "[2, 6]");
+	expect_load_error("negative seed", "[debug]\nseed = -1\n", 2, "'debug.seed'",
+			  "out of range");
+	expect_load_error("non-integer D/dx", "[geometry]\nd_over_dx = 25.5\n", 2,
+			  "'geometry.d_over_dx'", "whole number");
+	expect_load_error("syntax: no ]", "[geometry]\nd = 0.1\n[flow\n", 3, "[flow",
+			  "syntax error");
+	expect_load_error("syntax: no =", "[geometry]\nd 0.1\n", 2, "d 0.1", "syntax error");
+	expect_load_error("indented line", "[geometry]\nd = 0.1\n  length = 3\n", 3, "length",
+			  "indented");
+	{
+		char text[400];
+
+		snprintf(text, sizeof text, "[case]\nname = %0250d\n", 0);
+		expect_load_error("overlong line", text, 2, "longer than", NULL);
+	}
+
+	expect_finish_error("centre at the inlet", "[geometry]\nd = 0.1\ncentre_x = 0.05\n", 3,
+			    "geometry.centre_x", "inlet");
+	expect_finish_error("centre at a wall", "[geometry]\n\n\ncentre_y = 1.18\n", 4,
+			    "geometry.centre_y", "wall at y = height");
+	expect_finish_error("centre outside", "[geometry]\ncentre_x = 3\n", 2, "geometry.centre_x",
+			    "outside the domain");
+	expect_finish_error("periodic too short",
+			    "[geometry]\nx_boundary = periodic\nlength = 0.02\ncentre_x = 0.01\n",
+			    3, "geometry.length", "periodic");
+	expect_finish_error("re_n > re_l", "[mps]\nre_n_over_dx = 3.5\n", 2, "mps.re_n_over_dx",
+			    "re_l_over_dx");
+	expect_finish_error("u = 0 without dt", "[flow]\nu = 0\n", 2, "flow.u", "time.dt");
+	expect_finish_error("u = 0 without t_end", "[flow]\nu = 0\n[time]\ndt = 0.1\n", 2,
+			    "time.t_end", "flow.u");
+
+	/* D/dx changed in memory after parsing: config_finish still refuses it. */
+	config_defaults(&c);
+	c.d_over_dx = 25.5;
+	st = config_finish(&c, capture_open(&cap));
+	capture_close(&cap);
+	CHECK(st == MPS_ERR_INPUT, "finish: non-integer D/dx, status %d", (int)st);
+	check_message("finish: non-integer D/dx", cap.text, "(defaults): geometry: ",
+		      "geometry.d_over_dx", "whole number",
+		      (const char *)NULL);
+	free(cap.text);
+
+	expect_set_error("--set without =", "geometry.d", 2, "'geometry.d'", "malformed");
+	expect_set_error("--set without .", "d=0.1", 1, "'d=0.1'", "malformed");
+	expect_set_error("--set unknown key", "geometry.foo=1", 3, "'geometry.foo'",
+			 "unknown key");
+	expect_set_error("--set unknown section", "bogus.d=1", 1, "'bogus.d'",
+			 "unknown section");
+	expect_set_error("--set bad value", "time.cfl=0", 4, "'time.cfl'", "(0, 1]");
+
+	config_defaults(&c);
+	CHECK(config_set(&c, "time.dt=1", 1, stderr) == MPS_OK, "--set time.dt");
+	st = config_set(&c, "time.dt = 2", 2, capture_open(&cap));
+	capture_close(&cap);
+	CHECK(st == MPS_ERR_INPUT, "--set twice, status %d", (int)st);
+	check_message("--set twice", cap.text, "--set:2: ", "'time.dt'", "--set:1",
+		      (const char *)NULL);
+	free(cap.text);
+
+	snprintf(path, sizeof path, "%s/missing.ini", dir);
+	config_defaults(&c);
+	st = config_load(&c, path, capture_open(&cap));
+	capture_close(&cap);
+	CHECK(st == MPS_ERR_INPUT, "missing file, status %d", (int)st);
+	check_message("missing file", cap.text, path, ": cannot open: ", "No such file",
+		      (const char *)NULL);
+	free(cap.text);
+}
+
+int main(void)
+{
+	char path[300];
+
+	if (!mkdtemp(dir)) {
+		perror("mkdtemp");
+		return 1;
+	}
+	test_good_case();
+	test_defaults();
+	test_print_keys();
+	test_errors();
+
+	for (const char *const *f = (const char *const[]){ "good.ini", "written.ini", "error.ini",
+							    "cyl-25.ini", "still.ini", NULL };
+	     *f; f++) {
+		snprintf(path, sizeof path, "%s/%s", dir, *f);
+		remove(path);
+	}
+	rmdir(dir);
+	return unit_report();
+}
