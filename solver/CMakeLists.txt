@@ -16,7 +16,9 @@ add_library(mpsflow_core STATIC
   operators.c
   boundary.c
   ppe.c
+  amg.c
   sim.c
+  forces.c
   checkpoint.c
   diagnostics.c
   io_hdf5.c

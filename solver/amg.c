@@ -145,7 +145,11 @@ static size_t aggregate(const struct amg *a, struct level *f)
 	double *s = f->r, theta = a->theta;
 	for (size_t i = 0; i < n; i++) {
 		agg[i] = NONE;
-		s[i] = f->inv_diag[i] > 0.0 ? sqrt(1.0 / f->inv_diag[i]) : 0.0;
+		double m = 0.0;
+		for (uint32_t k = rs[i]; k < rs[i + 1]; k++)
+			if (col[k] != i && -val[k] > m)
+				m = -val[k];
+		s[i] = f->inv_diag[i] > 0.0 ? sqrt(m) : 0.0;
 	}
 #define STRONG(i, k) (col[k] != (i) && s[col[k]] > 0.0 && -val[k] >= theta * s[i] * s[col[k]])
 	size_t nc = 0;
@@ -192,11 +196,8 @@ static size_t aggregate(const struct amg *a, struct level *f)
 		}
 		double best = 0.0;
 		for (uint32_t k = rs[i]; k < rs[i + 1]; k++)
-			if (STRONG(i, k)) {
-				double st = -val[k] / (s[i] * s[col[k]]);
-				if (st > best)
-					best = st, agg[i] = agg[col[k]];
-			}
+			if (col[k] != i && agg[col[k]] != NONE && -val[k] > best)
+				best = -val[k], agg[i] = agg[col[k]];
 	}
 #undef STRONG
 	return nc;

@@ -68,10 +68,25 @@ static size_t lay_out(struct sim *s, const struct layout *l, struct particles *p
 		else                                                                       \
 			(*nwd)++;                                                          \
 	} while (0)
+	const double half = 0.5 * c->d, eps = 1e-6 * dx;
+	const int body = c->body == MPS_BODY_SQUARE;
 	for (long i = l->c0; i <= l->c1; i++)
-		for (long j = l->r0; j <= l->r1; j++)
-			ADD(line(c->centre_x, o, dx, i), line(c->centre_y, o, dx, j), MPS_FLUID,
-			    MPS_WALL_NONE, 0.0, 0.0, 0.0);
+		for (long j = l->r0; j <= l->r1; j++) {
+			double x = line(c->centre_x, o, dx, i), y = line(c->centre_y, o, dx, j);
+			double ax = half - fabs(x - c->centre_x), ay = half - fabs(y - c->centre_y);
+			if (!body || ax < -eps || ay < -eps) {
+				ADD(x, y, MPS_FLUID, MPS_WALL_NONE, 0.0, 0.0, 0.0);
+				continue;
+			}
+			/* the square: W1 on its faces, WD inside. The normal points into the body
+			 * from its nearest face (the side-wall convention: from fluid into wall),
+			 * depth = distance behind that face; W1 corners take the x face. */
+			enum mps_type t = (ax < eps || ay < eps) ? MPS_WALL1 : MPS_DUMMY;
+			int xface = ax <= ay + eps;
+			double nx = xface ? (x > c->centre_x ? -1.0 : 1.0) : 0.0;
+			double ny = xface ? 0.0 : (y > c->centre_y ? -1.0 : 1.0);
+			ADD(x, y, t, MPS_WALL_BODY, nx, ny, xface ? fmax(ax, 0.0) : fmax(ay, 0.0));
+		}
 	if (l->inflow)
 		for (int q = 0; q < layers; q++)
 			for (long j = l->r0; j <= l->r1; j++)
@@ -310,6 +325,8 @@ enum mps_status boundary_update(struct sim *s, double U)
 	const struct box *b = &s->nb->box;
 	const int inflow = s->cfg.x_boundary == MPS_X_INFLOW_OUTFLOW;
 	const int walls_y = !b->periodic_y;
+	const int body = s->cfg.body == MPS_BODY_SQUARE;
+	const double half = 0.5 * s->cfg.d;
 	size_t escapes = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID)
@@ -323,10 +340,12 @@ enum mps_status boundary_update(struct sim *s, double U)
 			continue;
 		}
 		int escaped = (inflow && p->x[i] < s->piston_front) ||
-			      (walls_y && (p->y[i] < s->geo.y_wall_lo || p->y[i] > s->geo.y_wall_hi));
+			      (walls_y && (p->y[i] < s->geo.y_wall_lo || p->y[i] > s->geo.y_wall_hi)) ||
+			      (body && fabs(p->x[i] - s->cfg.centre_x) < half &&
+			       fabs(p->y[i] - s->cfg.centre_y) < half);
 		if (escaped) {
 			snprintf(s->fail_message, sizeof s->fail_message,
-				 "step %ld: fluid particle id %lld escaped into a wall at (%.6g, %.6g) m",
+				 "step %ld: fluid particle id %lld entered a wall or the body at (%.6g, %.6g) m",
 				 s->step + 1, (long long)p->id[i], p->x[i], p->y[i]);
 			to_ghost(s, i);
 			escapes++;

@@ -64,7 +64,8 @@ static const char *const ybc_words[] = { "slip_wall", "noslip_wall", "periodic",
 static const char *const initial_words[] = { "rest", "uniform", "taylor_green", NULL };
 static const char *const noslip_words[] = { "mirror", "zero", NULL };
 static const char *const outlet_words[] = { "frozen", "full", NULL };
-static const char *const ppe_words[] = { "cg_jacobi", "cg_ic0", "cholmod", NULL };
+static const char *const body_words[] = { "none", "square", NULL };
+static const char *const ppe_words[] = { "cg_jacobi", "cg_ic0", "cholmod", "cg_amg", NULL };
 _Static_assert(MPS_X_PERIODIC == 1 && MPS_Y_PERIODIC == 2 && MPS_INIT_TAYLOR_GREEN == 2 &&
 		       MPS_NOSLIP_ZERO == 1 && MPS_OUTLET_FULL == 1 && MPS_PPE_CHOLMOD == 2,
 	       "the word lists follow the enums");
@@ -74,9 +75,10 @@ _Static_assert(sizeof(enum mps_xbc) == sizeof(int) && sizeof(enum mps_ybc) == si
 		       sizeof(enum mps_outlet_velocity) == sizeof(int) &&
 		       sizeof(enum mps_ppe_solver) == sizeof(int),
 	       "word keys are stored through an int");
+_Static_assert(MPS_BODY_SQUARE == 1 && sizeof(enum mps_body) == sizeof(int), "body words");
 
 static const char *const sections[] = { "case", "geometry", "flow", "time", "mps", "solver",
-					"limits", "output", "debug", NULL };
+					"limits", "output", "debug", "shedding", "means", NULL };
 
 static const struct key keys[] = {
 	KEY("case", "name", K_STRING, name, "-", NULL, "case name, used in output names",
@@ -102,9 +104,15 @@ static const struct key keys[] = {
 	    "y ends: free-slip walls, no-slip walls, or periodic", .words = ybc_words),
 	KEY("geometry", "wall_layers", K_INT, wall_layers, "layers", "3",
 	    "wall particle layers (W1 + dummy WD)", CC(2, 6)),
+	KEY("geometry", "body", K_WORD, body, "-", "none",
+	    "immersed body: none, or a no-slip square of side d centred at (centre_x, centre_y)",
+	    .words = body_words),
 
 	KEY("flow", "u", K_REAL, u, "m/s", "0.0004", "inflow and reference velocity U", GE(0),
 	    .note = "0 needs time.dt > 0"),
+	KEY("flow", "re", K_REAL, re, "-", NULL,
+	    "Reynolds number U D / nu; when set, U = re nu / D (set re or u, not both)", GE(0),
+	    .def_note = "U D / nu"),
 	KEY("flow", "nu", K_REAL, nu, "m^2/s", "1e-6", "kinematic viscosity", GT(0)),
 	KEY("flow", "rho", K_REAL, rho, "kg/m^3", "1000", "fluid density", GT(0)),
 	KEY("flow", "body_force_x", K_REAL, body_force_x, "m/s^2", "0",
@@ -118,6 +126,28 @@ static const struct key keys[] = {
 	KEY("flow", "noslip", K_WORD, noslip, "-", "mirror",
 	    "dummy velocity on no-slip walls: mirrored fluid velocity, or zero",
 	    .words = noslip_words),
+
+	KEY("shedding", "kick_time", K_REAL, kick_time, "s", NULL,
+	    "time of the one transverse kick behind the body (shedding trigger); 0 = none", GE(0),
+	    .def_note = "5 D/U with a body, else 0"),
+	KEY("shedding", "kick_velocity_over_u", K_REAL, kick_velocity_over_u, "-", "0.05",
+	    "kick: v = this x U added to the fluid in the D x D patch behind the body", CC(0, 1)),
+
+	KEY("means", "start", K_REAL, means_start, "s", NULL,
+	    "time-mean accumulation starts", GE(0), .def_note = "t_end / 2"),
+	KEY("means", "grid_dx", K_REAL, means_dx, "m", NULL, "probe grid spacing", GT(0),
+	    .def_note = "D / 10"),
+	KEY("means", "x_min", K_REAL, means_x_min, "m", "0", "probe grid x extent, lower", ANY),
+	KEY("means", "x_max", K_REAL, means_x_max, "m", NULL, "probe grid x extent, upper", ANY,
+	    .def_note = "geometry.length"),
+	KEY("means", "y_min", K_REAL, means_y_min, "m", "0", "probe grid y extent, lower", ANY),
+	KEY("means", "y_max", K_REAL, means_y_max, "m", NULL, "probe grid y extent, upper", ANY,
+	    .def_note = "geometry.height"),
+	KEY("means", "radius_over_dx", K_REAL, means_radius_over_dx, "-", "2.1",
+	    "Shepard interpolation radius of the probes / dx (Zhang-Wan kernel weights)",
+	    CC(1, 4)),
+	KEY("means", "every", K_INT, means_every, "steps", "5", "sample the means every N steps",
+	    CC(1, 100000)),
 
 	KEY("time", "t_end", K_REAL, t_end, "s", NULL, "simulated end time", GT(0),
 	    .def_note = "50 D/U; must be set if U = 0"),
@@ -148,7 +178,7 @@ static const struct key keys[] = {
 	    "keep the div u* source term in the PPE rows of W1 wall particles", ANY),
 
 	KEY("solver", "ppe_solver", K_WORD, ppe_solver, "-", "cg_ic0",
-	    "PPE solver: CG with Jacobi or IC(0) preconditioner, or CHOLMOD (direct)",
+	    "PPE solver: CG with Jacobi, IC(0) or aggregation-AMG preconditioner, or CHOLMOD (direct)",
 	    .words = ppe_words),
 	KEY("solver", "ppe_tol", K_REAL, ppe_tol, "-", "1e-8",
 	    "relative residual ||b - Ax|| / ||b|| of the CG solvers", OC(0, 1e-2)),
@@ -183,6 +213,8 @@ static const struct key keys[] = {
 	    "random initial displacement / dx (tests)", CC(0, 0.3)),
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
+_Static_assert(NKEYS == MPS_CONFIG_NKEYS, "MPS_CONFIG_NKEYS counts the table");
+_Static_assert(NKEYS <= MPS_CONFIG_MAX_KEYS, "origin[] holds every key");
 _Static_assert(NKEYS <= MPS_CONFIG_MAX_KEYS, "struct config's origin[] holds every key");
 
 /* ---- text helpers ---- */
@@ -804,10 +836,20 @@ static int periodic_ok(const struct config *c, const char *file, FILE *err, size
 enum mps_status config_finish(struct config *c, FILE *err)
 {
 	const char *file = c->path[0] ? c->path : "(defaults)";
-	const double D = c->d, U = c->u;
 	char text[128], allowed[512];
 	const char *why;
 
+	if (is_set(c, OFF(re))) {
+		if (is_set(c, OFF(u))) {
+			fprintf(err, "%s: flow: flow.re = %g (%s) and flow.u = %g m/s (%s) are both set "
+				"(allowed: one of them; the other follows from D and nu)\n", file,
+				c->re, where(c, OFF(re)).s, c->u, where(c, OFF(u)).s);
+			return MPS_ERR_INPUT;
+		}
+		c->u = c->re * c->nu / c->d;
+	}
+	c->re = c->u * c->d / c->nu;
+	const double D = c->d, U = c->u;
 	if (!(U > 0) && !(c->dt > 0)) {
 		fprintf(err, "%s: time: flow.u = %g m/s (%s) needs a fixed step, but "
 			"time.dt = %g s (%s) (allowed: flow.u > 0, or time.dt > 0)\n", file, U,
@@ -833,6 +875,16 @@ enum mps_status config_finish(struct config *c, FILE *err)
 		c->checkpoint_interval = U > 0 ? 20 * D / U : c->t_end / 2.5;
 	if (!is_set(c, OFF(outlet_band_over_dx)))
 		c->outlet_band_over_dx = c->re_l_over_dx + 1;
+	if (!is_set(c, OFF(kick_time)))
+		c->kick_time = c->body != MPS_BODY_NONE && U > 0 ? 5 * D / U : 0;
+	if (!is_set(c, OFF(means_start)))
+		c->means_start = c->t_end / 2;
+	if (!is_set(c, OFF(means_dx)))
+		c->means_dx = D / 10;
+	if (!is_set(c, OFF(means_x_max)))
+		c->means_x_max = c->length;
+	if (!is_set(c, OFF(means_y_max)))
+		c->means_y_max = c->height;
 
 	/* Values may have been changed in memory since they were parsed; derived ones are new. */
 	for (size_t i = 0; i < NKEYS; i++) {
@@ -878,6 +930,25 @@ enum mps_status config_finish(struct config *c, FILE *err)
 
 /* ---- the table and the resolved configuration as text ---- */
 
+void config_print_keys_markdown(FILE *f)
+{
+	char def[256], range[256];
+
+	fprintf(f, "| section | key | type | unit | default | allowed | meaning |\n"
+		   "|---|---|---|---|---|---|---|\n");
+	for (size_t i = 0; i < NKEYS; i++) {
+		const struct key *k = &keys[i];
+
+		default_text(k, def, sizeof def);
+		range_text(k, range, sizeof range);
+		fprintf(f, "| %s | `%s` | %s | %s | %s | ", k->section, k->name, kind_names[k->kind],
+			k->unit, def);
+		for (const char *c = range; *c; c++) /* a '|' would end the markdown cell */
+			fputs(*c == '|' ? "\\|" : (char[2]){*c, 0}, f);
+		fprintf(f, " | %s |\n", k->meaning);
+	}
+}
+
 void config_print_keys(FILE *f)
 {
 	static const char *const head[5] = { "key", "type", "unit", "default", "allowed" };
@@ -909,6 +980,17 @@ void config_print_keys(FILE *f)
 	}
 }
 
+int config_key_index(const char *section_dot_key)
+{
+	for (size_t i = 0; i < NKEYS; i++) {
+		size_t ls = strlen(keys[i].section);
+		if (strncmp(section_dot_key, keys[i].section, ls) == 0 && section_dot_key[ls] == '.' &&
+		    strcmp(section_dot_key + ls + 1, keys[i].name) == 0)
+			return (int)i;
+	}
+	return -1;
+}
+
 void config_write(const struct config *c, FILE *f)
 {
 	const char *section = "";
@@ -922,6 +1004,10 @@ void config_write(const struct config *c, FILE *f)
 		if (strcmp(k->section, section) != 0)
 			fprintf(f, "\n[%s]\n", section = k->section);
 		key_format(k, c, value, sizeof value);
+		if (k->offset == OFF(re)) { /* derived from u, which is written */
+			fprintf(f, "; %s = %s (U D / nu)\n", k->name, value);
+			continue;
+		}
 		fprintf(f, "%s = %s", k->name, value);
 		if (c->origin[i] == 0 && k->def)
 			fprintf(f, " ; default");

@@ -19,10 +19,17 @@
 enum mps_xbc { MPS_X_INFLOW_OUTFLOW = 0, MPS_X_PERIODIC = 1 };
 enum mps_ybc { MPS_Y_SLIP = 0, MPS_Y_NOSLIP = 1, MPS_Y_PERIODIC = 2 };
 enum mps_initial { MPS_INIT_REST = 0, MPS_INIT_UNIFORM = 1, MPS_INIT_TAYLOR_GREEN = 2 };
-enum mps_ppe_solver { MPS_PPE_CG_JACOBI = 0, MPS_PPE_CG_IC0 = 1, MPS_PPE_CHOLMOD = 2 };
+enum mps_ppe_solver {
+	MPS_PPE_CG_JACOBI = 0,
+	MPS_PPE_CG_IC0 = 1,
+	MPS_PPE_CHOLMOD = 2,
+	MPS_PPE_CG_AMG = 3,
+};
 enum mps_outlet_velocity { MPS_OUTLET_FROZEN = 0, MPS_OUTLET_FULL = 1 };
 enum mps_noslip { MPS_NOSLIP_MIRROR = 0, MPS_NOSLIP_ZERO = 1 };
+enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
 
+#define MPS_CONFIG_NKEYS 56    /* keys in the table (config.c checks it) */
 #define MPS_CONFIG_MAX_KEYS 64 /* capacity of struct config's origin[] (the table has 44) */
 
 struct config {
@@ -39,9 +46,11 @@ struct config {
 	enum mps_xbc x_boundary;   /* inflow_outflow | periodic, default inflow_outflow */
 	enum mps_ybc y_boundary;   /* slip_wall | noslip_wall | periodic, default slip_wall */
 	int wall_layers;           /* W1 + WD layers, default 3, range 2..6 */
+	enum mps_body body;        /* none | square (side d, centred at centre_x, centre_y) */
 
 	/* [flow] */
 	double u;                  /* m/s, inflow / reference velocity U, default 0.0004 */
+	double re;                 /* Reynolds number U D/nu; set it or u, not both */
 	double nu;                 /* m^2/s, kinematic viscosity, default 1e-6 */
 	double rho;                /* kg/m^3, density, default 1000 */
 	double body_force_x;       /* m/s^2, uniform body force along x, default 0 */
@@ -53,6 +62,17 @@ struct config {
 	double t_end;              /* s, simulated end time, default 50 D/U */
 	double cfl;                /* dimensionless, dt = cfl dx / U when dt is 0, default 0.1 */
 	double dt;                 /* s, fixed time step; 0 = from cfl (and the viscous limit) */
+
+	/* [shedding] the trigger every body case gets */
+	double kick_time;          /* s, one transverse kick behind the body; 0 = none; default 5 D/U */
+	double kick_velocity_over_u; /* kick v / U in the 1D x 1D patch behind the body, default 0.05 */
+
+	/* [means] in-run time means on a probe grid and on the body surface */
+	double means_start;        /* s, accumulation starts, default t_end / 2 */
+	double means_dx;           /* m, probe spacing, default D/10 */
+	double means_x_min, means_x_max, means_y_min, means_y_max; /* m, default the domain */
+	double means_radius_over_dx; /* Shepard interpolation radius / dx, default 2.1 */
+	int means_every;           /* sample every N steps, default 5 */
 
 	/* [mps] */
 	double re_n_over_dx;       /* number density radius / dx, default 2.1 */
@@ -109,8 +129,13 @@ enum mps_status config_set(struct config *c, const char *assignment, int index,
 /* Resolve derived defaults and check cross-key consistency (geometry, D/dx integer). */
 enum mps_status config_finish(struct config *c, FILE *err) MPS_MUST_CHECK;
 
+/* Index of "section.key" in the table (and in origin[]), -1 if there is none. */
+int config_key_index(const char *section_dot_key);
+
 /* Print the key table (section.key, type, unit, default, allowed range, meaning). */
 void config_print_keys(FILE *f);
+/* The same table as markdown (docs/case-keys.md is generated from it). */
+void config_print_keys_markdown(FILE *f);
 
 /* Write the resolved configuration as an INI file, keys that kept their default marked
  * with "; default". */

@@ -7,13 +7,14 @@
 
 #include "io.h"
 
-static const char HEADER[] =
+const char diagnostics_header[] =
 	"step,time_s,n_fluid,n_ghost,n_unknowns,nd_dev_mean,nd_dev_max,low_density,"
 	"div_max_per_s,cfl,u_mean_m_s,p_mean_pa,ppe_iterations,ppe_residual,ppe_converged,collisions,escapes,"
 	"refills,t_neighbours_s,t_predict_s,t_collision_s,t_density_s,t_assemble_s,"
 	"t_solve_s,t_correct_s,t_boundary_s\n";
 
-enum mps_status diagnostics_open(const char *path, long keep_until_step, FILE **out)
+enum mps_status series_open(const char *path, const char *header, long keep_until_step,
+			    FILE **out)
 {
 	if (keep_until_step >= 0) {
 		FILE *in = fopen(path, "r");
@@ -24,7 +25,7 @@ enum mps_status diagnostics_open(const char *path, long keep_until_step, FILE **
 				fclose(in);
 			return MPS_ERR_SYSTEM;
 		}
-		len = (size_t)snprintf(buf, cap, "%s", HEADER);
+		len = (size_t)snprintf(buf, cap, "%s", header);
 		while (in && fgets(line, sizeof line, in)) {
 			char *end;
 			long st = strtol(line, &end, 10);
@@ -52,7 +53,7 @@ enum mps_status diagnostics_open(const char *path, long keep_until_step, FILE **
 	} else {
 		*out = fopen(path, "w");
 		if (*out)
-			fputs(HEADER, *out);
+			fputs(header, *out);
 	}
 	if (!*out) {
 		fprintf(stderr, "%s: cannot open: %s\n", path, strerror(errno));

@@ -13,7 +13,7 @@ static const char USAGE[] =
 	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"
 	"                        [--restart CHECKPOINT] [--quiet]\n"
 	"       mpsflow check CASE [--set SECTION.KEY=VALUE]...\n"
-	"       mpsflow check --keys\n"
+	"       mpsflow check --keys [--markdown]\n"
 	"       mpsflow --help | --version\n"
 	"\n"
 	"run     advance the case; outputs in DIR (default runs/NAME, or the checkpoint's\n"
@@ -52,6 +52,10 @@ int main(int argc, char **argv)
 		return usage_error("unknown command", cmd);
 	if (is_check && argc == 3 && !strcmp(argv[2], "--keys")) {
 		config_print_keys(stdout);
+		return 0;
+	}
+	if (is_check && argc == 4 && !strcmp(argv[2], "--keys") && !strcmp(argv[3], "--markdown")) {
+		config_print_keys_markdown(stdout);
 		return 0;
 	}
 	const char *case_path = NULL;

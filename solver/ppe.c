@@ -10,6 +10,7 @@
 #include <suitesparse/cholmod.h>
 #include <time.h>
 
+#include "amg.h"
 #include "kernel.h"
 
 #define CHUNK 4096
@@ -26,6 +27,7 @@ struct ppe {
 	uint32_t *l_start, *l_col;
 	double *l_val;
 	int singular;
+	struct amg *amg;   /* aggregation AMG (cg_amg only) */
 	cholmod_common cm;
 	int cm_started;
 };
@@ -63,6 +65,8 @@ enum mps_status ppe_create(size_t capacity, size_t max_per, enum mps_ppe_solver 
 		s->l_val = calloc(nnz, sizeof(double));
 		ok = s->l_start && s->l_col && s->l_val;
 	}
+	if (ok && solver == MPS_PPE_CG_AMG && amg_create(cap, nnz, &s->amg) != MPS_OK)
+		ok = 0;
 	if (!ok) {
 		ppe_destroy(&s);
 		return MPS_ERR_SYSTEM;
@@ -79,6 +83,7 @@ void ppe_destroy(struct ppe **ps)
 	free(s->a.row_start), free(s->a.col), free(s->a.val), free(s->a.b), free(s->a.particle);
 	free(s->row_of), free(s->x), free(s->r), free(s->z), free(s->d), free(s->q);
 	free(s->inv_diag), free(s->partial), free(s->l_start), free(s->l_col), free(s->l_val);
+	amg_destroy(&s->amg);
 	if (s->cm_started)
 		cholmod_finish(&s->cm);
 	free(s);
@@ -283,6 +288,8 @@ static void precondition(struct ppe *s, enum mps_ppe_solver m, const double *r, 
 	size_t n = s->a.n;
 	if (m == MPS_PPE_CG_IC0) {
 		ic0_apply(s, n, r, z);
+	} else if (m == MPS_PPE_CG_AMG) {
+		amg_apply(s->amg, r, z);
 	} else {
 #pragma omp parallel for schedule(static)
 		for (size_t i = 0; i < n; i++)
@@ -312,6 +319,11 @@ static void cg(struct ppe *s, enum mps_ppe_solver m, double *x, struct ppe_stats
 	}
 	if (m == MPS_PPE_CG_IC0) {
 		ic0_factor(s);
+	} else if (m == MPS_PPE_CG_AMG) {
+		if (amg_setup(s->amg, n, a->row_start, a->col, a->val) != MPS_OK) {
+			st->residual = HUGE_VAL, st->converged = 0;
+			return;
+		}
 	} else {
 		for (size_t i = 0; i < n; i++)
 			for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++)
@@ -427,8 +439,9 @@ enum mps_status ppe_resolve(struct ppe *s, enum mps_ppe_solver method, double *x
 			remove_mean(s, s->a.b, n);
 		if (method == MPS_PPE_CHOLMOD)
 			rc = direct(s, x, st);
-		else if (method == MPS_PPE_CG_IC0 && !s->l_start)
-			rc = MPS_ERR_INPUT; /* created without IC(0) storage */
+		else if ((method == MPS_PPE_CG_IC0 && !s->l_start) ||
+			 (method == MPS_PPE_CG_AMG && !s->amg))
+			rc = MPS_ERR_INPUT; /* created without that method's storage */
 		else
 			cg(s, method, x, st);
 		if (rc == MPS_OK && s->singular)

@@ -198,7 +198,7 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 {
 	struct sim *s = NULL;
 	struct series se = {0};
-	FILE *diag = NULL;
+	FILE *diag = NULL, *forces = NULL;
 	enum mps_status rc = sim_create(cfg, &s, err);
 	if (rc != MPS_OK)
 		return rc;
@@ -228,7 +228,11 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	if ((rc = mkdir_p(path)) != MPS_OK || (rc = write_resolved_config(dir, cfg)) != MPS_OK)
 		goto done;
 	snprintf(path, sizeof path, "%s/diagnostics.csv", dir);
-	if ((rc = diagnostics_open(path, o->restart ? s->step : -1, &diag)) != MPS_OK)
+	if ((rc = series_open(path, diagnostics_header, o->restart ? s->step : -1, &diag)) != MPS_OK)
+		goto done;
+	snprintf(path, sizeof path, "%s/forces.csv", dir);
+	if (cfg->body != MPS_BODY_NONE &&
+	    (rc = series_open(path, forces_header, o->restart ? s->step : -1, &forces)) != MPS_OK)
 		goto done;
 	const long snap_every = every(cfg->snapshot_interval, s->dt);
 	const long ckpt_every = every(cfg->checkpoint_interval, s->dt);
@@ -264,10 +268,14 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		}
 		ppe_sum += s->diag.ppe_iterations;
 		diagnostics_row(diag, s);
+		if (forces)
+			forces_row(forces, s->step, sim_time(s), &s->force);
 		if (snap_every && s->step % snap_every == 0 && (rc = snapshot(dir, s, &se)) != MPS_OK)
 			break;
 		if (ckpt_every && s->step % ckpt_every == 0) {
 			fflush(diag);
+			if (forces)
+				fflush(forces);
 			if ((rc = checkpoint_write(ckpt, s, se.steps, se.n)) != MPS_OK)
 				break;
 		}
@@ -278,6 +286,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		}
 		if (stop_signal) {
 			fflush(diag);
+			if (forces)
+				fflush(forces);
 			if ((rc = checkpoint_write(ckpt, s, se.steps, se.n)) == MPS_OK) {
 				fprintf(err, "\nmpsflow: signal %d: checkpoint written to %s at step %ld\n",
 					(int)stop_signal, ckpt, s->step);
@@ -288,6 +298,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 			break;
 		}
 	}
+	if (forces)
+		fflush(forces);
 	if (rc == MPS_OK) {
 		fflush(diag);
 		rc = checkpoint_write(ckpt, s, se.steps, se.n);
@@ -301,6 +313,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 done:
 	if (diag)
 		fclose(diag);
+	if (forces)
+		fclose(forces);
 	free(se.steps);
 	sim_destroy(&s);
 	return rc;

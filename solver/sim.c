@@ -89,7 +89,7 @@ enum mps_status sim_create(const struct config *cfg, struct sim **out, FILE *err
 	if (rc == MPS_OK)
 		rc = ppe_create(cap, slots, cfg->ppe_solver, cfg->ppe_tol, cfg->ppe_max_iter, &s->ppe);
 	double **scr[] = {&s->us, &s->vs, &s->uw, &s->vw, &s->div, &s->src, &s->gx, &s->gy,
-			  &s->du, &s->dv};
+			  &s->du, &s->dv, &s->fvx, &s->fvy};
 	for (size_t k = 0; rc == MPS_OK && k < sizeof scr / sizeof scr[0]; k++)
 		if (!(*scr[k] = calloc(cap, sizeof(double))))
 			rc = MPS_ERR_SYSTEM;
@@ -120,6 +120,7 @@ void sim_destroy(struct sim **ps)
 	free(s->geo.row_y);
 	free(s->us), free(s->vs), free(s->uw), free(s->vw), free(s->div), free(s->src);
 	free(s->gx), free(s->gy), free(s->du), free(s->dv), free(s->role);
+	free(s->fvx), free(s->fvy);
 	free(s);
 	*ps = NULL;
 }
@@ -156,12 +157,13 @@ static void predict(struct sim *s, double U)
 			}
 			continue;
 		}
+		s->fvx[i] = s->fvy[i] = 0.0;
 		if (frozen && p->out[i]) {
 			s->us[i] = U, s->vs[i] = 0.0;
 			continue;
 		}
 		const uint32_t *li = neighbours_of(s->nb, i);
-		double su = 0.0, sv = 0.0;
+		double su = 0.0, sv = 0.0, bu = 0.0, bv = 0.0;
 		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
 			uint32_t j = li[k];
 			double uj, vj;
@@ -181,9 +183,12 @@ static void predict(struct sim *s, double U)
 			double w = kernel_w(sqrt(r2), s->re_l);
 			su += w * (uj - p->u[i]);
 			sv += w * (vj - p->v[i]);
+			if (p->wall[j] == MPS_WALL_BODY)
+				bu += w * (uj - p->u[i]), bv += w * (vj - p->v[i]);
 		}
 		s->us[i] = p->u[i] + dt * (c * su + gx);
 		s->vs[i] = p->v[i] + dt * (c * sv);
+		s->fvx[i] = c * bu, s->fvy[i] = c * bv;
 	}
 	/* positions to r* (fluid and piston); p->u keeps u^n until the correction */
 	for (size_t i = 0; i < p->count; i++) {
@@ -412,6 +417,25 @@ static enum mps_status check_and_measure(struct sim *s)
 	return MPS_OK;
 }
 
+/* The shedding trigger (design note 5.3): once, at the first step with t >= kick_time, a
+ * transverse velocity kick_velocity_over_u U is added to the fluid in the D x D patch
+ * just behind the body. Decided by the step number alone, so a restart repeats it exactly. */
+static void kick(struct sim *s)
+{
+	const struct config *c = &s->cfg;
+	if (c->body == MPS_BODY_NONE || c->kick_time <= 0.0 || c->kick_velocity_over_u <= 0.0)
+		return;
+	long at = (long)ceil(c->kick_time / s->dt - 1e-9);
+	if (s->step != at)
+		return;
+	struct particles *p = s->p;
+	const double half = 0.5 * c->d;
+	for (size_t i = 0; i < p->count; i++)
+		if (p->type[i] == MPS_FLUID && p->x[i] > c->centre_x + half &&
+		    p->x[i] <= c->centre_x + 3 * half && fabs(p->y[i] - c->centre_y) <= half)
+			p->v[i] += c->kick_velocity_over_u * c->u;
+}
+
 enum mps_status sim_step(struct sim *s)
 {
 	struct particles *p = s->p;
@@ -482,6 +506,9 @@ enum mps_status sim_step(struct sim *s)
 	if (rc != MPS_OK)
 		return rc;
 	s->step++;
+	if (s->cfg.body != MPS_BODY_NONE)
+		forces_compute(s, &s->force);
+	kick(s);
 	if (s->cfg.inject_blowup_step > 0 && s->step == s->cfg.inject_blowup_step)
 		for (size_t i = 0; i < p->count; i++)
 			if (p->type[i] == MPS_FLUID && !p->out[i]) {

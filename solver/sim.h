@@ -13,6 +13,7 @@
 #include "config.h"
 #include "neighbours.h"
 #include "particles.h"
+#include "forces.h"
 #include "ppe.h"
 #include "status.h"
 
@@ -68,6 +69,8 @@ struct sim {
 	long fail_step;                  /* the step that failed (1-based step number) */
 	/* scratch, capacity each */
 	double *us, *vs, *uw, *vw, *div, *src, *gx, *gy, *du, *dv;
+	double *fvx, *fvy;               /* viscous acceleration of fluid from the body (m/s^2) */
+	struct forces force;             /* on the body after the last step */
 	uint8_t *role;
 	uint32_t *qbuf;
 	size_t qcap;

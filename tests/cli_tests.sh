@@ -149,7 +149,9 @@ check)
 	expect "printf '%s' \"\$out\" | grep -q '300 fluid rows'" "inflow column of 300"
 	expect "printf '%s' \"\$out\" | grep -q 'chosen dt = 1 s = 0.004 D/U'" "dt from CFL 0.1"
 	keys=$("$bin" check --keys | grep -c '^[a-z]*\.[a-z_]* ')
-	expect "[ $keys -ge 40 ]" "check --keys lists $keys keys"
+	expect "[ $keys -ge 56 ]" "check --keys lists $keys keys"
+	expect "cmp -s <(\"$bin\" check --keys --markdown) <(sed -n '/^| section | key /,/^[^|]/p' '$src/docs/case-keys.md' | grep '^|')" \
+		"docs/case-keys.md holds the table check --keys --markdown prints"
 	;;
 paraview)
 	out=$work/pv

@@ -139,7 +139,11 @@ static void check_same(const char *label, const struct config *a, const struct c
 	SAME_REAL(centre_x); SAME_REAL(centre_y); SAME_INT(x_boundary); SAME_INT(y_boundary);
 	SAME_INT(wall_layers);
 	SAME_REAL(u); SAME_REAL(nu); SAME_REAL(rho); SAME_REAL(body_force_x); SAME_REAL(ramp_time);
-	SAME_INT(initial); SAME_INT(noslip);
+	SAME_INT(initial); SAME_INT(noslip); SAME_INT(body); SAME_REAL(re);
+	SAME_REAL(kick_time); SAME_REAL(kick_velocity_over_u);
+	SAME_REAL(means_start); SAME_REAL(means_dx); SAME_REAL(means_x_min);
+	SAME_REAL(means_x_max); SAME_REAL(means_y_min); SAME_REAL(means_y_max);
+	SAME_REAL(means_radius_over_dx); SAME_INT(means_every);
 	SAME_REAL(t_end); SAME_REAL(cfl); SAME_REAL(dt);
 	SAME_REAL(re_n_over_dx); SAME_REAL(re_g_over_dx); SAME_REAL(re_l_over_dx);
 	SAME_REAL(gamma_mix); SAME_REAL(collision_over_dx); SAME_REAL(restitution);
@@ -176,8 +180,9 @@ static void round_trip(const char *label, const struct config *c)
 	CHECK(config_load(&back, path, stderr) == MPS_OK, "%s: written file reads back", label);
 	CHECK(config_finish(&back, stderr) == MPS_OK, "%s: written file finishes", label);
 	check_same(label, c, &back);
-	for (int i = 0; i < 44; i++)
-		CHECK(back.origin[i] > 0, "%s: key %d read back from the file", label, i);
+	for (int i = 0; i < MPS_CONFIG_NKEYS; i++)
+		if (i != config_key_index("flow.re")) /* written as a comment: derived from u */
+			CHECK(back.origin[i] > 0, "%s: key %d read back from the file", label, i);
 	f = fopen(path, "r");
 	n = f ? fread(text, 1, sizeof text - 1, f) : 0;
 	if (f)
@@ -203,6 +208,7 @@ static const char good_case[] =
 	"x_boundary = periodic\n"
 	"y_boundary = noslip_wall\n"
 	"wall_layers = 4\n"
+	"body = square\n"
 	"[flow]\n"
 	"u = 0.001\n"
 	"nu = 1.5e-6\n"
@@ -211,6 +217,18 @@ static const char good_case[] =
 	"ramp_time = 0\n"
 	"initial = taylor_green\n"
 	"noslip = zero\n"
+	"[shedding]\n"
+	"kick_time = 7.5\n"
+	"kick_velocity_over_u = 0.1\n"
+	"[means]\n"
+	"start = 40\n"
+	"grid_dx = 0.01\n"
+	"x_min = 0.1\n"
+	"x_max = 0.9\n"
+	"y_min = 0.05\n"
+	"y_max = 0.55\n"
+	"radius_over_dx = 3\n"
+	"every = 2\n"
 	"[time]\n"
 	"t_end = 100\n"
 	"cfl = 0.25\n"
@@ -270,6 +288,13 @@ static void test_good_case(void)
 		      same(c.body_force_x, -2.5e-4) && same(c.ramp_time, 0),
 	      "flow reals");
 	CHECK(c.initial == MPS_INIT_TAYLOR_GREEN && c.noslip == MPS_NOSLIP_ZERO, "flow words");
+	CHECK(c.body == MPS_BODY_SQUARE && close_to(c.re, 0.001 * 0.05 / 1.5e-6), "body, derived re");
+	CHECK(same(c.kick_time, 7.5) && same(c.kick_velocity_over_u, 0.1), "shedding");
+	CHECK(same(c.means_start, 40) && same(c.means_dx, 0.01) && same(c.means_x_min, 0.1) &&
+		      same(c.means_x_max, 0.9) && same(c.means_y_min, 0.05) &&
+		      same(c.means_y_max, 0.55) && same(c.means_radius_over_dx, 3) &&
+		      c.means_every == 2,
+	      "means");
 	CHECK(same(c.t_end, 100) && same(c.cfl, 0.25) && same(c.dt, 1e-3), "time");
 	CHECK(same(c.re_n_over_dx, 2.4) && same(c.re_g_over_dx, 2.6) &&
 		      same(c.re_l_over_dx, 3.5) && same(c.gamma_mix, 0.01) &&
@@ -346,7 +371,7 @@ static void test_defaults(void)
 	CHECK(same(c.progress_interval, 5) && c.inject_blowup_step == 0 && c.seed == 1 &&
 		      same(c.perturb_over_dx, 0),
 	      "default output and debug");
-	for (int i = 0; i < 44; i++)
+	for (int i = 0; i < MPS_CONFIG_NKEYS; i++)
 		CHECK(c.origin[i] == 0, "key %d kept its default", i);
 
 	f = open_memstream(&text, &len);
@@ -388,7 +413,8 @@ static void test_print_keys(void)
 	fclose(f);
 	for (const char *s = text; (s = strchr(s, '\n')); s++)
 		lines++;
-	CHECK(lines == 45, "config_print_keys: header + 44 keys, got %d lines", lines);
+	CHECK(lines == MPS_CONFIG_NKEYS + 1, "config_print_keys: header + %d keys, got %d lines",
+	      MPS_CONFIG_NKEYS, lines);
 	CHECK(strstr(text, "\ngeometry.d_over_dx ") && strstr(text, "\nmps.gamma ") &&
 		      strstr(text, "\ndebug.perturb_over_dx "),
 	      "config_print_keys names section.key");

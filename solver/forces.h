@@ -1,0 +1,29 @@
+/* forces.h - force on the body per unit span, and its coefficients (design note section 5).
+ *
+ * Pressure part: surface integration over the body's W1 ring, F_p = - sum_k P_k n_k dS_k, with
+ * n_k the outward face normal and dS_k = dx on a face, dx/2 for each of the two faces of a
+ * corner particle (the ring is then exactly 4 D long). The body surface is taken at the W1
+ * centres (docs/validation.md states this choice; it moves Cd by O(dx/D)).
+ * Viscous part: the exact reaction of the viscous accelerations the body imposes on the
+ * fluid in Step 1, F_v = - sum_{i in F} rho dx^2 nu 2d/(lambda n0) sum_{k in body}
+ * W(r_ik; re_l) (u~_k - u_i), u~_k the no-slip (mirror) velocity of body particle k.
+ * Coefficients: C = F / (0.5 rho U^2 D) with U the inflow velocity after the ramp and D the
+ * side of the square (the paper's eq. 10). */
+#ifndef MPS_FORCES_H
+#define MPS_FORCES_H
+
+struct sim;
+
+struct forces {
+	double fx_p, fy_p, fx_v, fy_v; /* N/m: pressure and viscous parts */
+	double cd, cl, cd_p, cd_v, cl_p, cl_v;
+};
+
+/* From the state after a step (P at W1 from the last solve, s->fvx/fvy from its Step 1). */
+void forces_compute(const struct sim *s, struct forces *f);
+
+/* forces.csv: the header line (with its newline), and one row per step. */
+extern const char forces_header[];
+#include <stdio.h>
+void forces_row(FILE *f, long step, double time_s, const struct forces *fo);
+#endif
