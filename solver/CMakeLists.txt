@@ -25,12 +25,15 @@ add_library(mpsflow_core STATIC
   io_series.c
   summary.c
   run.c
+  stats.c
+  summarize.c
 )
 target_include_directories(mpsflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mpsflow_core PRIVATE
   MPSFLOW_COMMIT="${MPSFLOW_COMMIT}" MPSFLOW_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   _POSIX_C_SOURCE=200809L)
-target_link_libraries(mpsflow_core PUBLIC PkgConfig::INIH CHOLMOD::CHOLMOD OpenMP::OpenMP_C m
+target_link_libraries(mpsflow_core PUBLIC PkgConfig::INIH PkgConfig::FFTW3 CHOLMOD::CHOLMOD
+                      OpenMP::OpenMP_C m
                       PRIVATE mpsflow_hdf5)
 
 add_executable(mpsflow main.c)

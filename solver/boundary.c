@@ -80,11 +80,14 @@ static size_t lay_out(struct sim *s, const struct layout *l, struct particles *p
 			}
 			/* the square: W1 on its faces, WD inside. The normal points into the body
 			 * from its nearest face (the side-wall convention: from fluid into wall),
-			 * depth = distance behind that face; W1 corners take the x face. */
+			 * depth = distance behind that face (ties: the x face); W1 corners take
+			 * none (the normal is used by the divergence, Step 4). */
 			enum mps_type t = (ax < eps || ay < eps) ? MPS_WALL1 : MPS_DUMMY;
 			int xface = ax <= ay + eps;
-			double nx = xface ? (x > c->centre_x ? -1.0 : 1.0) : 0.0;
-			double ny = xface ? 0.0 : (y > c->centre_y ? -1.0 : 1.0);
+			double sx = x > c->centre_x ? -1.0 : 1.0, sy = y > c->centre_y ? -1.0 : 1.0;
+			double nx = xface ? sx : 0.0, ny = xface ? 0.0 : sy;
+			if (ax < eps && ay < eps) /* a W1 corner has no normal */
+				nx = ny = 0.0;
 			ADD(x, y, t, MPS_WALL_BODY, nx, ny, xface ? fmax(ax, 0.0) : fmax(ay, 0.0));
 		}
 	if (l->inflow)

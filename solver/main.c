@@ -8,12 +8,14 @@
 
 #include "config.h"
 #include "run.h"
+#include "summarize.h"
 
 static const char USAGE[] =
 	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"
 	"                        [--restart CHECKPOINT] [--quiet]\n"
 	"       mpsflow check CASE [--set SECTION.KEY=VALUE]...\n"
 	"       mpsflow check --keys [--markdown]\n"
+	"       mpsflow summarize DIR\n"
 	"       mpsflow --help | --version\n"
 	"\n"
 	"run     advance the case; outputs in DIR (default runs/NAME, or the checkpoint's\n"
@@ -21,6 +23,8 @@ static const char USAGE[] =
 	"        particles.hdf.series (open it in ParaView), checkpoint.bin, summary.json\n"
 	"check   print the resolved configuration, snapped extents, particle counts, memory,\n"
 	"        time step, step count and planned outputs; --keys prints every case key\n"
+	"summarize   recompute the force statistics of a run (also one done in pieces)\n"
+	"        from DIR/forces.csv and rewrite DIR/summary.json and DIR/lift_spectrum.csv\n"
 	"--steps N   stop after N steps (a checkpoint is written at the end)\n"
 	"--restart F continue from checkpoint F, bit for bit as the uninterrupted run\n"
 	"--quiet     no progress lines\n"
@@ -47,6 +51,11 @@ int main(int argc, char **argv)
 		return 0;
 	}
 	const char *cmd = argv[1];
+	if (!strcmp(cmd, "summarize")) {
+		if (argc != 3)
+			return usage_error("summarize needs one run folder", NULL);
+		return mps_exit_code(summarize_run(argv[2], stdout, stderr));
+	}
 	int is_run = !strcmp(cmd, "run"), is_check = !strcmp(cmd, "check");
 	if (!is_run && !is_check)
 		return usage_error("unknown command", cmd);

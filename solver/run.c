@@ -17,6 +17,7 @@
 #include "diagnostics.h"
 #include "io.h"
 #include "sim.h"
+#include "summarize.h"
 #include "summary.h"
 
 static volatile sig_atomic_t stop_signal;
@@ -308,6 +309,14 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		progress(s, stop, t0, step0, tty, 1);
 	fflush(diag);
 	summarise(dir, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
+	if (forces) {
+		/* force statistics need a record of some length; a short one is left out */
+		fclose(forces);
+		forces = NULL;
+		if (sim_time(s) >= 20.0 * cfg->d / cfg->u &&
+		    summarize_run(dir, o->quiet ? NULL : stderr, err) != MPS_OK)
+			fprintf(err, "mpsflow: the force statistics could not be computed (see above)\n");
+	}
 	signal(SIGINT, SIG_DFL);
 	signal(SIGTERM, SIG_DFL);
 done:

@@ -251,23 +251,23 @@ static size_t collide(struct sim *s)
 }
 
 /* Step 4: velocity divergence of u* (paper eq. 7) at F and W1, walls with their
- * prescribed velocity. A slip wall (and the piston, whose face slides along the side walls)
- * prescribes only the normal velocity: for a pair with such a particle only the component
- * of u_ij along its normal counts. With the wall's tangential velocity taken as 0, fluid
- * sliding over the wall lattice would register a spurious divergence that oscillates with
- * the sliding phase (period dx/U) and, integrated along the channel walls, drove inlet
- * pressure swings of +/-25 rho U^2 at D/dx = 10 (docs/validation.md). */
+ * prescribed velocity. For a pair with a wall particle only the component of u_ij along
+ * that wall's normal counts (piston against side wall: the side wall's normal). The
+ * tangential part r_t u_t of a fluid-wall pair is zero on a symmetric stencil and is left
+ * only by the phase of the fluid sliding over the wall lattice: taken in, it oscillates with
+ * period dx/u_slip, and integrated along the channel walls it drove inlet pressure swings of
+ * +/-25 rho U^2 (slip walls, D/dx = 10), and at the square's faces a growing pressure
+ * oscillation that blew the Re = 200 run up at 1.7 D/U (docs/validation.md). */
 static void divergence(struct sim *s, const double *u, const double *v, unsigned at)
 {
 	const struct particles *p = s->p;
-	const int slip_side = s->cfg.y_boundary == MPS_Y_SLIP;
 	const double re2 = s->re_g * s->re_g, c = 2.0 / s->n0_g;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (!(MPS_MASK(p->type[i]) & at))
 			continue;
 		const uint32_t *li = neighbours_of(s->nb, i);
-		int slip_i = p->wall[i] == MPS_WALL_PISTON || (slip_side && p->wall[i] == MPS_WALL_SIDE);
+		const int wall_i = p->type[i] != MPS_FLUID;
 		double sum = 0.0;
 		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
 			uint32_t j = li[k];
@@ -277,16 +277,15 @@ static void divergence(struct sim *s, const double *u, const double *v, unsigned
 			if (r2 >= re2 || r2 <= 0.0)
 				continue;
 			double uij = u[j] - u[i], vij = v[j] - v[i];
-			int slip_j = p->wall[j] == MPS_WALL_PISTON ||
-				     (slip_side && p->wall[j] == MPS_WALL_SIDE);
-			if (slip_i != slip_j || (slip_i && p->wall[i] != p->wall[j])) {
-				/* the slip particle of the pair; piston against side wall: the side
-				 * wall's normal (the piston face slides along it) */
-				size_t w = slip_j ? j : i;
-				if (slip_i && slip_j)
-					w = p->wall[i] == MPS_WALL_SIDE ? i : j;
-				double un = uij * p->nx[w] + vij * p->ny[w];
-				uij = un * p->nx[w], vij = un * p->ny[w];
+			const int wall_j = p->type[j] != MPS_FLUID;
+			if (wall_i || wall_j) {
+				size_t w = wall_j ? j : i;
+				if (wall_i && wall_j && p->wall[i] == MPS_WALL_SIDE)
+					w = i;
+				if (p->nx[w] != 0.0 || p->ny[w] != 0.0) { /* body corners have none */
+					double un = uij * p->nx[w] + vij * p->ny[w];
+					uij = un * p->nx[w], vij = un * p->ny[w];
+				}
 			}
 			sum += (ddx * uij + ddy * vij) / r2 * kernel_w(sqrt(r2), s->re_g);
 		}

@@ -3,15 +3,18 @@
  *
  * Equations (design note sections 5.2-5.4; t in D/U, f in U/D):
  *  - Cd = Fx / (0.5 rho U^2 D), Cl = Fy / (0.5 rho U^2 D) (paper eq. 10), read, not computed.
- *  - Low-pass: analog Butterworth order 4, H(s) = prod_{k=1,2} wc^2 / (s^2 + (wc/Q_k) s + wc^2),
- *    Q_k = 1 / (2 cos((2k - 1) pi / 8)); bilinear transform s = (2/dt)(1 - z^-1)/(1 + z^-1)
- *    prewarped, wc = (2/dt) tan(pi f_c dt). With K = tan(pi f_c dt), a0 = 1 + K/Q + K^2:
- *    a1 = 2 (K^2 - 1)/a0, a2 = (1 - K/Q + K^2)/a0, b = (1 + a1 + a2)/4 [1 2 1] (unit DC gain
- *    by construction). Forward then backward: |H|^2, zero phase; |H(10 f_c)|^2 < 1e-8.
- *    Ends: odd reflection x[-j] = 2 x[0] - x[j] over 4/(f_c dt) samples and steady-state
- *    initial conditions (a constant passes exactly). The first and last 4/f_c of a filtered
- *    record still carry the padding's error (up to ~ (f/f_c)^2 of the amplitude), so the
- *    rule uses filtered crossings only away from the ends.
+ *  - Low-pass: analog Butterworth order 4, H(s) = prod_{k=1,2} 1 / (s^2 + s/Q_k + 1) with s in
+ *    units of the cut-off, 1/Q_k = 2 cos((2k - 1) pi / 8); bilinear transform
+ *    s = (2/dt)(1 - z^-1)/(1 + z^-1) prewarped, w_c = (2/dt) g, g = tan(pi f_c dt), so that
+ *    |H(f)|^2 = 1/(1 + (tan(pi f dt)/g)^8) exactly. Each section is realised as the
+ *    trapezoidal state-variable filter (same transfer function as the direct-form biquad
+ *    b = g^2/a0 [1 2 1], a = [1, 2 (g^2 - 1)/a0, (1 - g/Q + g^2)/a0], a0 = 1 + g/Q + g^2):
+ *    a1 = 1/(1 + g (g + 1/Q)), a2 = g a1, a3 = g a2. Run forward then backward: |H|^2, zero
+ *    phase, |H(10 f_c)|^2 < 1e-8. Ends: odd reflection x[-j] = 2 x[0] - x[j] over
+ *    4/(f_c dt) samples and steady-state initial conditions (a constant passes exactly). The
+ *    first and last 4/f_c of a filtered record still carry the reflection's error (up to
+ *    ~(f/f_c)^2 of the amplitude at f, decaying as exp(-0.38 2 pi f_c t)), so the rule uses
+ *    filtered crossings only away from the ends.
  *  - Up-crossing between samples i, i+1 of x - m: t_c = t_i + (t_{i+1} - t_i) (m - x_i) /
  *    (x_{i+1} - x_i); over N full periods T = (t_c,N - t_c,0)/N, St = 1/T.
  *  - Welch: P(f_k) = 2 / (K fs sum w^2) sum_segments |sum_j w_j (x_j - xbar) e^{-2 pi i jk/nfft}|^2
@@ -20,10 +23,14 @@
  *    (2 (l_{k-1} - 2 l_k + l_{k+1})) with l = ln P, f = (k + delta)/(nfft dt).
  *  - Means: trapezoid rule over [a, b] with linearly interpolated end values.
  *
- * Sources: scipy.signal.butter / sosfiltfilt / lfilter_zi and scipy.signal.welch (SciPy 1.10
- * documentation) fix the reference semantics; Oppenheim & Schafer, Discrete-Time Signal
- * Processing (bilinear transform, prewarping); Smith, Spectral Audio Signal Processing
- * (quadratic interpolation of spectral peaks on a log scale). No code was copied.
+ * Sources: scipy.signal.butter / sosfiltfilt / sosfilt_zi and scipy.signal.welch (SciPy 1.10
+ * documentation) fix the reference semantics (checked during development: the filter agrees
+ * with sosfiltfilt(butter(4, f_c, output='sos'), padtype='odd', padlen=4/(f_c dt)) to 4e-13,
+ * the PSD with welch(...) to 1e-15); Oppenheim & Schafer, Discrete-Time Signal Processing
+ * (bilinear transform, prewarping); A. Simper, "Linear trapezoidal integrated SVF" (Cytomic
+ * technical paper, 2013) and V. Zavalishin, The Art of VA Filter Design (the state-variable
+ * form); J. O. Smith, Spectral Audio Signal Processing (quadratic interpolation of spectral
+ * peaks on a log scale). No code was copied.
  *
  * Accuracy of the Welch peak for a pure sine: the parabola through ln P of the Hann main lobe
  * zero-padded x8 is biased by at most 2e-4 padded bins (6e-6 relative at 4 periods per
@@ -45,17 +52,17 @@ static const double pi = 3.14159265358979323846;
 
 /* ---- forces.csv ---------------------------------------------------------------------- */
 
-static const char forces_header[] =
+static const char csv_header[] =
 	"step,time_s,cd,cl,cd_pressure,cd_viscous,cl_pressure,cl_viscous,fx_n_per_m,fy_n_per_m";
-static const char *const column_name[] = {"time_s",	 "cd",		"cl",
-					  "cd_pressure", "cd_viscous",	"cl_pressure",
-					  "cl_viscous",	 "fx_n_per_m", "fy_n_per_m"};
+static const char *const column_name[] = {"time_s",      "cd",         "cl",
+					  "cd_pressure", "cd_viscous", "cl_pressure",
+					  "cl_viscous",  "fx_n_per_m", "fy_n_per_m"};
 enum { N_VALUES = 9 }; /* columns after step */
 
 static void series_columns(struct force_series *s, double **c[N_VALUES])
 {
-	double **all[N_VALUES] = {&s->time_s,	  &s->cd,	   &s->cl,
-				  &s->cd_pressure, &s->cd_viscous,  &s->cl_pressure,
+	double **all[N_VALUES] = {&s->time_s,      &s->cd,         &s->cl,
+				  &s->cd_pressure, &s->cd_viscous, &s->cl_pressure,
 				  &s->cl_viscous,  &s->fx_n_per_m, &s->fy_n_per_m};
 	memcpy(c, all, sizeof all);
 }
@@ -144,9 +151,10 @@ enum mps_status stats_read_forces(const char *path, struct force_series *out, FI
 		while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
 			line[--len] = '\0';
 		if (lineno == 1) {
-			if (strcmp(line, forces_header) != 0) {
+			if (strcmp(line, csv_header) != 0) {
 				if (err)
-					fprintf(err, "%s:1: header is not '%s'\n", path, forces_header);
+					fprintf(err, "%s:1: header is not '%s'\n", path,
+						csv_header);
 				rc = MPS_ERR_INPUT;
 				break;
 			}
@@ -154,7 +162,8 @@ enum mps_status stats_read_forces(const char *path, struct force_series *out, FI
 		}
 		if (!complete) { /* only the last line can lack its newline */
 			if (err)
-				fprintf(err, "%s:%ld: note: incomplete last line ignored\n", path, lineno);
+				fprintf(err, "%s:%ld: note: incomplete last line ignored\n", path,
+					lineno);
 			break;
 		}
 		long long step;
@@ -175,7 +184,7 @@ enum mps_status stats_read_forces(const char *path, struct force_series *out, FI
 					hi = mid;
 			}
 			if (err)
-				fprintf(err, "%s:%ld: note: step %lld repeats; %zu earlier rows replaced\n",
+				fprintf(err, "%s:%ld: note: step %lld repeats; %zu rows replaced\n",
 					path, lineno, step, out->n - lo);
 			out->n = lo;
 		}
@@ -209,35 +218,37 @@ enum mps_status stats_read_forces(const char *path, struct force_series *out, FI
 
 /* ---- zero-phase Butterworth low-pass ---------------------------------------------------- */
 
-struct biquad {
-	double b0, b1, b2, a1, a2;
+/* One second-order low-pass section as the trapezoidal (bilinear) integration of the analog
+ * state-variable filter 1/(s^2 + s/Q + 1), s in units of the prewarped cut-off: the same
+ * transfer function as the direct-form biquad, but its states are the two integrators, so a
+ * cut-off far below Nyquist loses no digits to cancellation and a constant passes exactly
+ * (states 0 and x). */
+struct section {
+	double a1, a2, a3;
 };
 
-static void butter4(double f_cut, double dt, struct biquad sec[2])
+static void butter4(double f_cut, double dt, struct section sec[2])
 {
-	const double k = tan(pi * f_cut * dt);
+	const double g = tan(pi * f_cut * dt);
 	for (int s = 0; s < 2; s++) {
-		const double q = 1.0 / (2.0 * cos((2 * s + 1) * pi / 8.0));
-		const double a0 = 1.0 + k / q + k * k;
-		sec[s].a1 = 2.0 * (k * k - 1.0) / a0;
-		sec[s].a2 = (1.0 - k / q + k * k) / a0;
-		/* b = (1 + a1 + a2)/4 [1 2 1] makes the DC gain 1 to round-off, not to the
-		 * cancellation error of K^2/a0 at small K. */
-		const double g = 0.25 * ((1.0 + sec[s].a1) + sec[s].a2);
-		sec[s].b0 = g, sec[s].b1 = 2.0 * g, sec[s].b2 = g;
+		const double k = 2.0 * cos((2 * s + 1) * pi / 8.0); /* 1/Q of the pole pair */
+		sec[s].a1 = 1.0 / (1.0 + g * (g + k));
+		sec[s].a2 = g * sec[s].a1;
+		sec[s].a3 = g * sec[s].a2;
 	}
 }
 
-/* In place, transposed direct form II, started in the steady state of the constant x[0]. */
-static void biquad_run(const struct biquad *q, double *x, size_t n)
+/* In place, started in the steady state of the constant x[0]. */
+static void section_run(const struct section *q, double *x, size_t n)
 {
-	double z2 = (q->b2 - q->a2) * x[0];
-	double z1 = (q->b1 - q->a1) * x[0] + z2;
+	double ic1 = 0.0, ic2 = x[0];
 	for (size_t i = 0; i < n; i++) {
-		const double xi = x[i], yi = q->b0 * xi + z1;
-		z1 = q->b1 * xi - q->a1 * yi + z2;
-		z2 = q->b2 * xi - q->a2 * yi;
-		x[i] = yi;
+		const double v3 = x[i] - ic2;
+		const double v1 = q->a1 * ic1 + q->a2 * v3;
+		const double v2 = ic2 + q->a2 * ic1 + q->a3 * v3;
+		ic1 = 2.0 * v1 - ic1;
+		ic2 = 2.0 * v2 - ic2;
+		x[i] = v2;
 	}
 }
 
@@ -268,11 +279,11 @@ enum mps_status stats_lowpass(const double *x, size_t n, double dt, double f_cut
 		w[pad + n + j] = 2.0 * x[n - 1] - x[n - 2 - j];
 	}
 	memcpy(w + pad, x, n * sizeof *w);
-	struct biquad sec[2];
+	struct section sec[2];
 	butter4(f_cut, dt, sec);
 	for (int pass = 0; pass < 2; pass++) {
-		biquad_run(&sec[0], w, m);
-		biquad_run(&sec[1], w, m);
+		section_run(&sec[0], w, m);
+		section_run(&sec[1], w, m);
 		reverse(w, m);
 	}
 	memcpy(y, w + pad, n * sizeof *w);
@@ -316,11 +327,11 @@ static size_t index_at(const double *t, size_t n, double s)
 }
 
 /* Mean over [a, b] of (y - c)^p, p = 1 or 2: trapezoid rule, ends interpolated linearly. */
-static double window_mean(const double *t, const double *y, size_t n, double a, double b,
-			  double c, int p)
+static double window_mean(const double *t, const double *y, size_t n, double a, double b, double c,
+			  int p)
 {
 	if (!(b > a) || n < 2)
-		return NAN;
+		return (double)NAN;
 	double sum = 0.0;
 	for (size_t i = index_at(t, n, a), last = index_at(t, n, b); i <= last; i++) {
 		const double lo = fmax(a, t[i]), hi = fmin(b, t[i + 1]);
@@ -343,7 +354,8 @@ static double window_rms(const double *t, const double *y, size_t n, double a, d
 enum mps_status stats_zero_crossings(const double *t, const double *x, size_t n, double hysteresis,
 				     struct stats_crossings *out)
 {
-	*out = (struct stats_crossings){0, NAN, NAN, NAN, NAN, NAN};
+	const double none = (double)NAN;
+	*out = (struct stats_crossings){0, none, none, none, none, none};
 	if (n < 2)
 		return MPS_ERR_INPUT;
 	double *tc = malloc((n / 2 + 1) * sizeof *tc);
@@ -380,14 +392,14 @@ void stats_spectrum_free(struct stats_spectrum *s)
 	free(s->frequency);
 	free(s->psd);
 	memset(s, 0, sizeof *s);
-	s->peak_frequency = NAN;
+	s->peak_frequency = (double)NAN;
 }
 
 enum mps_status stats_welch(const double *x, size_t n, double dt, double period_hint,
 			    struct stats_spectrum *out)
 {
 	memset(out, 0, sizeof *out);
-	out->peak_frequency = NAN;
+	out->peak_frequency = (double)NAN;
 	if (n < 8 || !(dt > 0.0))
 		return MPS_ERR_INPUT;
 	size_t nper = n;
@@ -469,17 +481,17 @@ done:
 /* ---- the averaging rule --------------------------------------------------------------- */
 
 /* Constants of the rule (docs/statistics.md). Times in D/U, frequencies in U/D. */
-static const double regime_window = 20.0;      /* regime test and steady window */
-static const double last_window = 10.0;        /* cl_rms_last_10_d_u */
-static const double regime_cl_rms_max = 0.02;  /* above: shedding */
-static const double screen_cut = 1.0;          /* low-pass for regime and onset, f D/U */
-static const double onset_cl = 0.1;            /* |Cl| at the shedding onset */
-static const double cut_per_st = 5.0;          /* Cl filter cut-off / St */
-static const double hysteresis_per_rms = 0.2;  /* of the up-crossing detector */
-static const double pp_tolerance = 0.02;       /* stationarity of the Cl peak-to-peak */
-static const double irregular_cv = 0.05;       /* period std/mean above: irregular */
-static const double steady_slope_max = 1e-4;   /* |dCd/dt|, per D/U */
-static const double agree = 0.01;              /* halves and the two St estimates */
+static const double regime_window = 20.0;     /* regime test and steady window */
+static const double last_window = 10.0;       /* cl_rms_last_10_d_u */
+static const double regime_cl_rms_max = 0.02; /* above: shedding */
+static const double screen_cut = 1.0;         /* low-pass for regime and onset, f D/U */
+static const double onset_cl = 0.1;           /* |Cl - mean| at the shedding onset */
+static const double cut_per_st = 5.0;         /* Cl filter cut-off / St */
+static const double hysteresis_per_rms = 0.2; /* of the up-crossing detector */
+static const double pp_tolerance = 0.02;      /* stationarity of the Cl peak-to-peak */
+static const double irregular_cv = 0.05;      /* period std/mean above: irregular */
+static const double steady_slope_max = 1e-4;  /* |dCd/dt|, per D/U */
+static const double agree = 0.01;             /* halves and the two St estimates */
 static const size_t periods_regular = 10, periods_irregular = 20;
 
 static void note(struct force_stats *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -505,7 +517,7 @@ static double ls_slope(const double *t, const double *y, size_t n, double a, dou
 		st += t[i], sy += y[i], m++;
 	}
 	if (m < 2)
-		return NAN;
+		return (double)NAN;
 	const double tm = st / (double)m, ym = sy / (double)m;
 	for (size_t i = 0; i < n; i++) {
 		if (t[i] < a || t[i] > b)
@@ -563,32 +575,32 @@ static void window_stats(const struct force_series *fs, const double *t, const d
 	s->cl_rms_filtered = window_rms(t, cl_f, n, a, b);
 	if (s->cd_halves_rel_diff > agree) {
 		s->flags |= MPS_STATS_HALVES_DIFFER;
-		note(s, "cd of the two halves differ by %.2f %% (> 1 %%)", 100.0 * s->cd_halves_rel_diff);
+		note(s, "cd of the two halves differ by %.2f %% (> 1 %%)",
+		     100.0 * s->cd_halves_rel_diff);
 	}
 }
 
 static void stats_reset(struct force_stats *s)
 {
+	const double none = (double)NAN;
 	memset(s, 0, sizeof *s);
-	double *nan_fields[] = {&s->dt_over_d_u, &s->t_start_over_d_u, &s->t_end_over_d_u,
-				&s->regime_cl_rms, &s->cd_slope_per_d_u, &s->cl_rms_last_10_d_u,
-				&s->shedding_start_over_d_u, &s->stationary_start_over_d_u,
-				&s->avg_start_over_d_u, &s->avg_end_over_d_u, &s->cd_mean,
-				&s->cd_first_half, &s->cd_second_half, &s->cd_halves_rel_diff,
-				&s->cd_pressure_mean, &s->cd_viscous_mean, &s->cl_mean, &s->cl_rms,
-				&s->cl_rms_filtered, &s->filter_cutoff, &s->period_mean_over_d_u,
-				&s->period_std_over_d_u, &s->st_zero_crossing, &s->st_welch,
-				&s->st_rel_diff, &s->spectrum.peak_frequency};
-	for (size_t k = 0; k < sizeof nan_fields / sizeof *nan_fields; k++)
-		*nan_fields[k] = NAN;
+	s->dt_over_d_u = s->t_start_over_d_u = s->t_end_over_d_u = none;
+	s->regime_cl_rms = s->cd_slope_per_d_u = s->cl_rms_last_10_d_u = none;
+	s->shedding_start_over_d_u = s->stationary_start_over_d_u = none;
+	s->avg_start_over_d_u = s->avg_end_over_d_u = none;
+	s->cd_mean = s->cd_first_half = s->cd_second_half = s->cd_halves_rel_diff = none;
+	s->cd_pressure_mean = s->cd_viscous_mean = s->cl_mean = s->cl_rms = none;
+	s->cl_rms_filtered = s->filter_cutoff = s->period_mean_over_d_u = none;
+	s->period_std_over_d_u = s->st_zero_crossing = s->st_welch = s->st_rel_diff = none;
+	s->spectrum.peak_frequency = none;
 }
-
 
 /* Up-crossings of x over the samples in [a, b], about its mean there, hysteresis 0.2 rms. */
 static size_t crossings_in(const double *t, const double *x, size_t n, double a, double b,
 			   double *tc, size_t cap)
 {
-	const size_t i0 = first_at_or_after(t, n, a), i1 = first_at_or_after(t, n, b + 0.5 * (t[1] - t[0]));
+	const size_t i0 = first_at_or_after(t, n, a),
+		     i1 = first_at_or_after(t, n, b + 0.5 * (t[1] - t[0]));
 	if (i1 < i0 + 2)
 		return 0;
 	const size_t m = i1 - i0;
@@ -607,18 +619,21 @@ static enum mps_status analyse_shedding(const struct force_series *fs, const dou
 	const size_t n = fs->n, cap = n / 2 + 1;
 	const double t_end = t[n - 1];
 
-	/* onset: first |Cl_1| above 0.1, or above half the last window's peak if that is lower */
+	/* onset: Cl_1 first departs from its last-window mean by more than 0.1, or by more than
+	 * half the last window's largest departure if that is smaller */
+	const double level = window_mean(t, cl1, n, t_window, t_end, 0.0, 1);
 	double peak = 0.0;
 	for (size_t i = first_at_or_after(t, n, t_window); i < n; i++)
-		peak = fmax(peak, fabs(cl1[i]));
+		peak = fmax(peak, fabs(cl1[i] - level));
 	const double threshold = fmin(onset_cl, 0.5 * peak);
 	size_t on = 0;
-	while (on < n - 1 && !(fabs(cl1[on]) > threshold))
+	while (on < n - 1 && !(fabs(cl1[on] - level) > threshold))
 		on++;
 	const double t_on = t[on];
 	s->shedding_start_over_d_u = t_on;
 	if (threshold < onset_cl)
-		note(s, "Cl peak %.3g < 0.2: onset taken at |Cl| > %.3g", peak, threshold);
+		note(s, "Cl amplitude %.3g < 0.2: onset taken at |Cl - mean| > %.3g", peak,
+		     threshold);
 
 	/* a first period, from Cl_1, sets the cut-off 5 St of the lift filter */
 	size_t count = crossings_in(t, cl1, n, fmax(t_on, t[0] + g1), t_end - g1, tc, cap);
@@ -633,6 +648,8 @@ static enum mps_status analyse_shedding(const struct force_series *fs, const dou
 		count = crossings_in(t, cl5, n, fmax(t_on, t[0] + g5), t_end - g5, tc, cap);
 	}
 	if (count < 2) {
+		if (clf == cl1 && !(s->flags & MPS_STATS_UNFILTERED))
+			s->filter_cutoff = screen_cut;
 		s->flags |= MPS_STATS_INSUFFICIENT;
 		s->n_required = periods_regular;
 		note(s, "no full period of filtered Cl after the onset: window = onset to end");
@@ -647,7 +664,7 @@ static enum mps_status analyse_shedding(const struct force_series *fs, const dou
 	if (!pp)
 		return MPS_ERR_SYSTEM;
 	for (size_t j = 0; j < m; j++) {
-		double lo = INFINITY, hi = -INFINITY;
+		double lo = (double)INFINITY, hi = -(double)INFINITY;
 		for (size_t i = index_at(t, n, tc[j]) + 1; i <= index_at(t, n, tc[j + 1]); i++)
 			lo = fmin(lo, clf[i]), hi = fmax(hi, clf[i]);
 		pp[j] = hi - lo;
@@ -682,7 +699,7 @@ static enum mps_status analyse_shedding(const struct force_series *fs, const dou
 		if (cv > irregular_cv) {
 			irregular = 1;
 			s->flags |= MPS_STATS_IRREGULAR;
-			note(s, "irregular shedding: period std/mean %.1f %% (> 5 %%) after t = %.4g D/U",
+			note(s, "irregular: period std/mean %.1f %% (> 5 %%) after t = %.4g D/U",
 			     100.0 * cv, t_half);
 		}
 	}
@@ -692,21 +709,23 @@ static enum mps_status analyse_shedding(const struct force_series *fs, const dou
 	if (m - k0 < s->n_required && m - k_half > m - k0) {
 		k = k_half;
 		s->flags |= MPS_STATS_FALLBACK;
-		note(s, "Cl peak-to-peak never within 2 %% for %zu periods: window starts in the second "
-			"half after the onset", s->n_required);
+		note(s, "Cl peak-to-peak never within 2 %% for %zu periods: window from the "
+			"second half after the onset",
+		     s->n_required);
 	}
 	s->stationary_start_over_d_u = tc[k];
 	if (hint > tc[k]) {
 		while (k < m && tc[k] < hint)
 			k++;
 		s->flags |= MPS_STATS_HINT_USED;
-		note(s, "window start moved to the first up-crossing after t_stationary_hint = %.4g D/U",
+		note(s, "window starts at the first up-crossing after t_stationary_hint = %.4g D/U",
 		     hint);
 	}
 	s->n_periods = m - k;
 	if (s->n_periods < s->n_required) {
 		s->flags |= MPS_STATS_INSUFFICIENT;
-		note(s, "insufficient periods: %zu full periods, %zu required", s->n_periods, s->n_required);
+		note(s, "insufficient periods: %zu full periods, %zu required", s->n_periods,
+		     s->n_required);
 	}
 	if (s->n_periods == 0) {
 		const double a = fmax(t_on, hint > 0.0 ? fmin(hint, t_end - dt) : t_on);
@@ -731,19 +750,20 @@ static enum mps_status analyse_shedding(const struct force_series *fs, const dou
 	/* Welch on the raw lift over the same window */
 	const size_t ia = first_at_or_after(t, n, a), ib = first_at_or_after(t, n, b + 0.5 * dt);
 	if (ib >= ia + 8) {
-		enum mps_status rc =
-			stats_welch(fs->cl + ia, ib - ia, dt, s->period_mean_over_d_u, &s->spectrum);
+		enum mps_status rc = stats_welch(fs->cl + ia, ib - ia, dt, s->period_mean_over_d_u,
+						 &s->spectrum);
 		if (rc != MPS_OK)
 			return rc;
 		s->st_welch = s->spectrum.peak_frequency;
 		s->st_rel_diff = fabs(s->st_welch - s->st_zero_crossing) / s->st_zero_crossing;
 		if (s->st_rel_diff > agree) {
 			s->flags |= MPS_STATS_ST_DIFFER;
-			note(s, "st_welch and st_zero_crossing differ by %.2f %% (> 1 %%): period std/mean "
-				"%.2f %%, Welch bin 1/(nfft dt) = %.2f %% of St over %zu segments",
+			note(s, "st_welch and st_zero_crossing differ by %.2f %% (> 1 %%): "
+				"period std/mean %.2f %%, Welch resolution 1/(nperseg dt) = "
+				"%.1f %% of St, %zu segments",
 			     100.0 * s->st_rel_diff,
 			     100.0 * s->period_std_over_d_u / s->period_mean_over_d_u,
-			     100.0 / ((double)s->spectrum.nfft * dt * s->st_zero_crossing),
+			     100.0 / ((double)s->spectrum.nperseg * dt * s->st_zero_crossing),
 			     s->spectrum.n_segments);
 		}
 	}
@@ -780,17 +800,22 @@ enum mps_status stats_analyse(const struct force_series *fs, double d_over_u,
 	}
 	for (size_t i = 0; i < n; i++) {
 		if (fabs(t[i] - (t[0] + (double)i * dt)) > 0.01 * dt) {
-			note(s, "time step not uniform: row %zu at t = %.10g s", i + 1, fs->time_s[i]);
+			note(s, "time step not uniform: row %zu at t = %.10g s", i + 1,
+			     fs->time_s[i]);
 			goto done;
 		}
 	}
-	s->n_samples = n, s->dt_over_d_u = dt, s->t_start_over_d_u = t[0], s->t_end_over_d_u = t_end;
+	for (size_t i = 1; i < n; i++) /* the uniform grid, free of the file's rounding */
+		t[i] = t[0] + (double)i * dt;
+	s->n_samples = n, s->dt_over_d_u = dt;
+	s->t_start_over_d_u = t[0], s->t_end_over_d_u = t_end;
 
 	double t_window = t_end - regime_window;
 	if (t_window < t[0]) {
 		t_window = t[0];
 		s->flags |= MPS_STATS_SHORT_RECORD;
-		note(s, "record of %.4g D/U is shorter than the 20 D/U regime window", t_end - t[0]);
+		note(s, "record of %.4g D/U is shorter than the 20 D/U regime window",
+		     t_end - t[0]);
 	}
 	double g1;
 	if ((rc = filter_or_copy(fs->cl, n, dt, screen_cut, cl1, s, &g1)) != MPS_OK)
@@ -808,7 +833,8 @@ enum mps_status stats_analyse(const struct force_series *fs, double d_over_u,
 	}
 	s->regime = MPS_REGIME_STEADY;
 	if (s->regime_cl_rms > regime_cl_rms_max)
-		note(s, "Cl rms %.3g > 0.02 over the last 20 D/U but %zu up-crossings: not shedding",
+		note(s,
+		     "Cl rms %.3g > 0.02 over the last 20 D/U but %zu up-crossings: not shedding",
 		     s->regime_cl_rms, s->regime_upcrossings);
 	if (!s->steady_reached) {
 		s->flags |= MPS_STATS_NOT_STEADY;
@@ -816,7 +842,9 @@ enum mps_status stats_analyse(const struct force_series *fs, double d_over_u,
 		     s->cd_slope_per_d_u);
 	}
 	double a = t_window;
-	if (hint > a && hint < t_end) {
+	if (hint >= t_end - dt) {
+		note(s, "t_stationary_hint = %.4g D/U at or after the record's end: ignored", hint);
+	} else if (hint > a) {
 		a = hint;
 		s->flags |= MPS_STATS_HINT_USED;
 		note(s, "window starts at t_stationary_hint = %.4g D/U", hint);

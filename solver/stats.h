@@ -32,15 +32,17 @@ struct force_series {
  * previous row's (a restart that appended over rows already written) replaces the rows from
  * that step on (a note on err). A malformed line is an error reported as "path:line: ...".
  * err may be NULL. Returns MPS_ERR_SYSTEM (cannot open, no memory) or MPS_ERR_INPUT. */
-enum mps_status stats_read_forces(const char *path, struct force_series *out, FILE *err) MPS_MUST_CHECK;
+enum mps_status stats_read_forces(const char *path, struct force_series *out,
+				  FILE *err) MPS_MUST_CHECK;
 /* Frees the arrays and zeroes *s; accepts a zeroed struct. */
 void force_series_free(struct force_series *s);
 
-/* Zero-phase low-pass: Butterworth order 4 (two biquads, bilinear transform prewarped at the
- * cut-off), run forward then backward (|H|^2: 8th-order roll-off, no phase shift), with odd
- * reflection of min(n - 1, ceil(4 / (f_cut dt))) samples at each end and steady-state initial
- * conditions, as SciPy's sosfiltfilt(padtype='odd') but with a longer pad. f_cut and dt in
- * reciprocal units; requires 0 < f_cut dt < 0.5. x and y may be the same array. */
+/* Zero-phase low-pass: Butterworth order 4 (two second-order sections, bilinear transform
+ * prewarped at the cut-off, in state-variable form), run forward then backward (|H|^2:
+ * 8th-order roll-off, no phase shift), with odd reflection of min(n - 1, ceil(4/(f_cut dt)))
+ * samples at each end and steady-state initial conditions, as SciPy's
+ * sosfiltfilt(padtype='odd') but with a longer pad. f_cut and dt in reciprocal units;
+ * requires 0 < f_cut dt < 0.5 (else MPS_ERR_INPUT). x and y may be the same array. */
 enum mps_status stats_lowpass(const double *x, size_t n, double dt, double f_cut,
 			      double *y) MPS_MUST_CHECK;
 
@@ -86,7 +88,7 @@ void stats_spectrum_free(struct stats_spectrum *s);
 
 enum mps_regime {
 	MPS_REGIME_STEADY,   /* no shedding: window = last 20 D/U */
-	MPS_REGIME_SHEDDING, /* periodic or irregular shedding: window = integer number of periods */
+	MPS_REGIME_SHEDDING, /* periodic or irregular shedding: window = whole periods */
 };
 
 /* Flags of struct force_stats (bits). */
@@ -121,26 +123,27 @@ struct force_stats {
 	double cl_rms_last_10_d_u; /* raw Cl, about its mean, over the last 10 D/U */
 
 	/* shedding onset and stationarity (shedding only) */
-	double shedding_start_over_d_u;   /* first |Cl_1| > min(0.1, half its last-window peak) */
+	double shedding_start_over_d_u;   /* first |Cl_1 - m| > min(0.1, max_last |Cl_1 - m| / 2),
+					   * m the mean of Cl_1 over the last 20 D/U */
 	double stationary_start_over_d_u; /* the rule's first up-crossing of the stationary part */
 
 	/* the averaging window */
 	double avg_start_over_d_u, avg_end_over_d_u;
-	size_t n_periods;   /* full periods in the window (0 for steady) */
-	size_t n_required;  /* 10, or 20 when irregular (0 for steady) */
+	size_t n_periods;  /* full periods in the window (0 for steady) */
+	size_t n_required; /* 10, or 20 when irregular (0 for steady) */
 
 	double cd_mean, cd_first_half, cd_second_half; /* halves by periods (steady: by time) */
 	double cd_halves_rel_diff;                     /* |first - second| / |cd_mean| */
 	double cd_pressure_mean, cd_viscous_mean;
 	double cl_mean;
-	double cl_rms;               /* raw Cl about its window mean */
-	double cl_rms_filtered;      /* Cl low-passed at filter_cutoff, about its mean */
-	double filter_cutoff;        /* f D/U of that low-pass: 5 St (steady: 1) */
-	double period_mean_over_d_u; /* from up-crossings of filtered Cl */
-	double period_std_over_d_u;  /* sample std of the window's periods */
-	double st_zero_crossing;     /* 1 / period_mean_over_d_u */
-	double st_welch;             /* Welch peak of raw Cl over the window */
-	double st_rel_diff;          /* |st_welch - st_zero_crossing| / st_zero_crossing */
+	double cl_rms;                  /* raw Cl about its window mean */
+	double cl_rms_filtered;         /* Cl low-passed at filter_cutoff, about its mean */
+	double filter_cutoff;           /* f D/U of that low-pass: 5 St (steady: 1) */
+	double period_mean_over_d_u;    /* from up-crossings of filtered Cl */
+	double period_std_over_d_u;     /* sample std of the window's periods */
+	double st_zero_crossing;        /* 1 / period_mean_over_d_u */
+	double st_welch;                /* Welch peak of raw Cl over the window */
+	double st_rel_diff;             /* |st_welch - st_zero_crossing| / st_zero_crossing */
 	struct stats_spectrum spectrum; /* that Welch PSD (owned; empty for steady) */
 };
 

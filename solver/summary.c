@@ -67,6 +67,41 @@ void summary_int(struct summary *j, const char *k, long long v)
 	append(j, "%lld", v);
 }
 
+void summary_raw(struct summary *j, const char *k, const char *v)
+{
+	key(j, k);
+	append(j, "%s", v);
+}
+
+enum mps_status summary_load(struct summary *j, const char *path, const char *const *drop)
+{
+	summary_init(j);
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return MPS_OK;
+	char line[8192];
+	while (fgets(line, sizeof line, f)) {
+		char *q1 = strchr(line, '"'), *q2 = q1 ? strchr(q1 + 1, '"') : NULL;
+		if (!q1 || !q2 || q2[1] != ':')
+			continue;
+		*q2 = 0;
+		int dropped = 0;
+		for (size_t d = 0; drop && drop[d]; d++)
+			dropped |= !strcmp(q1 + 1, drop[d]);
+		if (dropped)
+			continue;
+		char *v = q2 + 2;
+		while (*v == ' ')
+			v++;
+		size_t n = strlen(v);
+		while (n && (v[n - 1] == '\n' || v[n - 1] == ','))
+			v[--n] = 0;
+		summary_raw(j, q1 + 1, v);
+	}
+	fclose(f);
+	return MPS_OK;
+}
+
 enum mps_status summary_write(struct summary *j, const char *path)
 {
 	append(j, "\n}\n");
