@@ -61,7 +61,7 @@
 #include <omp.h>
 #endif
 
-#define MAX_LEVELS 16
+#define MAX_LEVELS AMG_INFO_LEVELS
 #define COARSE_ROWS 200   /* stop coarsening at or below this many rows */
 #define DENSE_MAX 400     /* the coarsest level is factored directly up to this size */
 #define COARSE_SWEEPS 20  /* otherwise it gets this many forward + backward sweeps */
@@ -176,14 +176,31 @@ static enum mps_status scan_rows(struct level *L)
 	for (size_t i = 0; i < n; i++) {
 		uint32_t lo = (uint32_t)(i / GS_BLOCK * GS_BLOCK), hi = lo + GS_BLOCK, ii = (uint32_t)i;
 		uint32_t k0 = rs[i], e = rs[i + 1], c_lo = 0, c_i = 0, c_hi = 0;
-		double d = 0.0, m = 0.0;
-		for (uint32_t k = k0; k < e; k++) { /* branch-free: counts instead of searches */
-			uint32_t j = col[k];
-			double v = -L->val[k];
-			c_lo += j < lo, c_i += j < ii, c_hi += j < hi;
-			d = j == ii ? L->val[k] : d;
-			m = j != ii && v > m ? v : m;
+		/* branch-free counts instead of searches; two maxima shorten the dependency chain;
+		 * the diagonal is > 0, so -a_ii is never the maximum */
+		double d = 0.0, m = 0.0, m2 = 0.0;
+		int64_t prev = -1;
+		for (uint32_t k = k0; k < e; k++) {
+			c_i += col[k] < ii;
+			unsorted |= (int64_t)col[k] <= prev;
+			prev = col[k];
 		}
+		c_hi = e - k0;
+		if (k0 < e && col[k0] < lo) /* rows near the ends of the block */
+			for (uint32_t k = k0; k < e; k++)
+				c_lo += col[k] < lo;
+		if (k0 < e && col[e - 1] >= hi)
+			for (c_hi = 0; c_hi < e - k0 && col[k0 + c_hi] < hi;)
+				c_hi++;
+		uint32_t k = k0;
+		for (; k + 1 < e; k += 2) {
+			m = -L->val[k] > m ? -L->val[k] : m;
+			m2 = -L->val[k + 1] > m2 ? -L->val[k + 1] : m2;
+		}
+		m = k < e && -L->val[k] > m ? -L->val[k] : m;
+		m = m2 > m ? m2 : m;
+		if (k0 + c_i < e && col[k0 + c_i] == ii)
+			d = L->val[k0 + c_i];
 		L->seg[3 * i] = k0 + c_lo, L->seg[3 * i + 1] = k0 + c_i, L->seg[3 * i + 2] = k0 + c_hi;
 		bad |= !(d >= 0.0 && isfinite(d));
 		L->inv_diag[i] = d;
@@ -547,8 +564,7 @@ void amg_get_info(const struct amg *a, struct amg_info *info)
 	info->levels = a->nlev;
 	double rows = 0.0, nnz = 0.0;
 	for (int l = 0; l < a->nlev; l++) {
-		if (l < 16)
-			info->rows[l] = a->lev[l].n, info->nnz[l] = a->lev[l].nnz;
+		info->rows[l] = a->lev[l].n, info->nnz[l] = a->lev[l].nnz;
 		rows += (double)a->lev[l].n, nnz += (double)a->lev[l].nnz;
 	}
 	info->grid_complexity = a->lev[0].n ? rows / (double)a->lev[0].n : 1.0;

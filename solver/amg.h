@@ -32,9 +32,10 @@ enum mps_status amg_setup(struct amg *a, size_t n, const uint32_t *row_start, co
 void amg_apply(struct amg *a, const double *r, double *z);
 
 /* What the last amg_setup built (for logs and tests). */
+#define AMG_INFO_LEVELS 16
 struct amg_info {
-	int levels;                 /* including the fine level */
-	size_t rows[16], nnz[16];   /* per level (first 16) */
+	int levels;                                      /* including the fine level */
+	size_t rows[AMG_INFO_LEVELS], nnz[AMG_INFO_LEVELS]; /* per level */
 	double grid_complexity;     /* sum of rows / fine rows */
 	double operator_complexity; /* sum of nnz / fine nnz */
 	int coarse_direct;          /* 1: coarsest level solved by dense LDL^T, 0: by smoothing */

@@ -4,7 +4,8 @@
 #   channel    a coarse channel run: exit 0, outputs present, u = U to 0.5 % after the ramp,
 #              fluid count within one inflow column, mean |n-n0|/n0 < 1 %
 #   restart    40 steps in one go == 20 steps + restart + 20 steps, bit for bit (checkpoint
-#              file and every non-timing diagnostics column)
+#              file and every non-timing diagnostics column; with the square body also
+#              forces.csv, through the shedding kick)
 #   signal     SIGTERM writes a checkpoint and exits 4; the run resumes from it
 #   bad_input  each class of bad input: exit 2, one message naming file, line and key,
 #              nothing written
@@ -66,6 +67,15 @@ restart)
 		"diagnostics identical (all non-timing columns, 40 rows)"
 	expect "cmp -s '$work/a/particles.hdf.series' '$work/c/particles.hdf.series'" "snapshot series identical"
 	expect "[ \$(json_val '$work/c/summary.json' steps) = 40 ]" "restarted summary counts 40 steps"
+	# with the square: forces.csv, and the shedding kick at step 25, after the restart
+	body=("${common[@]}" --set geometry.body=square --set shedding.kick_time=62.5)
+	"$bin" run "$case_file" "${body[@]}" --steps 40 --out "$work/d" &&
+	"$bin" run "$case_file" "${body[@]}" --steps 20 --out "$work/e" &&
+	"$bin" run "$case_file" "${body[@]}" --steps 20 --restart "$work/e/checkpoint.bin"
+	expect "[ $? -eq 0 ]" "body runs and restart exit 0"
+	expect "cmp -s '$work/d/checkpoint.bin' '$work/e/checkpoint.bin'" \
+		"body: checkpoint identical through the restart and the kick"
+	expect "cmp -s '$work/d/forces.csv' '$work/e/forces.csv'" "body: forces.csv identical"
 	;;
 signal)
 	out=$work/sig

@@ -141,13 +141,28 @@ static double dot(size_t n, const double *x, const double *y)
 /* ---- preconditioners ---- */
 typedef void (*precond_fn)(void *ctx, const double *r, double *z);
 
-static void jacobi_apply(void *ctx, const double *r, double *z)
+struct jacobi {
+	size_t n;
+	double *inv_diag;
+};
+
+static int jacobi_init(const struct csr *a, struct jacobi *j)
 {
-	const struct csr *a = ctx;
+	j->n = a->n;
+	if (!(j->inv_diag = malloc(a->n * sizeof *j->inv_diag)))
+		return 0;
 	for (size_t i = 0; i < a->n; i++)
 		for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++)
 			if (a->col[k] == i)
-				z[i] = r[i] / a->val[k];
+				j->inv_diag[i] = 1.0 / a->val[k];
+	return 1;
+}
+
+static void jacobi_apply(void *ctx, const double *r, double *z)
+{
+	const struct jacobi *j = ctx;
+	for (size_t i = 0; i < j->n; i++)
+		z[i] = r[i] * j->inv_diag[i];
 }
 
 static void amg_apply_cb(void *ctx, const double *r, double *z)
@@ -218,6 +233,7 @@ static void ic0_apply(void *ctx, const double *r, double *z)
 static void ic0_free(struct ic0 *f)
 {
 	free(f->rs), free(f->col), free(f->val);
+	memset(f, 0, sizeof *f);
 }
 
 /* Preconditioned CG from x = 0 to ||b - A x|| <= tol ||b||; returns the iteration count
@@ -277,119 +293,258 @@ static void make_rhs(size_t n, uint64_t seed, double *b)
 
 /* ---- the checks ---- */
 
-static void check_case(int nx, int ny, double re, int n_dir)
-{
+struct problem {
 	struct csr a;
-	if (!build_lattice(nx, ny, re, n_dir, 12345u, &a)) {
-		CHECK(0, "allocation");
-		return;
-	}
-	size_t n = a.n;
-	double *b = malloc(n * sizeof *b), *x = malloc(n * sizeof *x), *xr = malloc(n * sizeof *xr);
-	double *work = malloc(4 * n * sizeof *work);
-	struct amg *m = NULL;
-	if (!b || !x || !xr || !work || amg_create(n, a.nnz, &m) != MPS_OK) {
-		CHECK(0, "allocation");
-		goto out;
-	}
-	make_rhs(n, 777u, b);
-	if (!n_dir)
-		remove_mean(n, b);
-	double t0 = now_s();
-	enum mps_status st = amg_setup(m, n, a.row_start, a.col, a.val);
-	double t_setup = now_s() - t0;
-	CHECK(st == MPS_OK, "amg_setup: status %d", (int)st);
-	struct amg_info info;
-	amg_get_info(m, &info);
-	int it_amg = pcg(&a, b, x, 1e-8, 500, amg_apply_cb, m, work);
-	if (!n_dir)
-		remove_mean(n, x);
-	double res_amg = true_residual(&a, b, x, work);
-	int it_jac = pcg(&a, b, xr, 1e-12, 20000, jacobi_apply, &a, work);
-	if (!n_dir)
-		remove_mean(n, xr);
-	double num = 0.0, den = 0.0;
-	for (size_t i = 0; i < n; i++)
-		num += (x[i] - xr[i]) * (x[i] - xr[i]), den += xr[i] * xr[i];
-	double err = sqrt(num / den);
-	printf("lattice %dx%d re=%.1f %s: n=%zu nnz=%zu levels=%d opc=%.2f setup=%.1f ms; "
-	       "AMG-PCG %d it (res %.1e), Jacobi-PCG to 1e-12 %d it; rel. diff %.1e\n",
-	       nx, ny, re, n_dir ? "Dirichlet" : "Neumann", n, a.nnz, info.levels,
-	       info.operator_complexity, 1e3 * t_setup, it_amg, res_amg, it_jac, err);
-	CHECK(it_amg <= 500 && res_amg <= 1e-8, "AMG-PCG residual %.2e after %d it", res_amg, it_amg);
-	CHECK(err <= 1e-6, "AMG and Jacobi solutions differ by %.2e", err);
-	int it_jac8 = pcg(&a, b, xr, 1e-8, 20000, jacobi_apply, &a, work);
-	CHECK(4 * it_amg < it_jac8, "AMG %d it vs Jacobi %d it to 1e-8", it_amg, it_jac8);
-	int it_ic = -1;
-	struct ic0 ic;
-	if (n_dir && ic0_factor(&a, &ic))
-		it_ic = pcg(&a, b, xr, 1e-8, 20000, ic0_apply, &ic, work);
-	if (n_dir)
-		ic0_free(&ic);
-	printf("  to 1e-8: AMG %d, Jacobi %d, IC(0) %d iterations\n", it_amg, it_jac8, it_ic);
-out:
-	amg_destroy(&m);
-	free(b), free(x), free(xr), free(work);
-	csr_free(&a);
+	double *b, *x, *xr, *work; /* rhs, AMG-PCG solution, reference solution, 4 n */
+	struct jacobi jac;
+	struct amg *m;
+};
+
+static int problem_init(struct problem *p, int nx, int ny, double re, int n_dir, size_t cap_rows,
+			size_t cap_nnz)
+{
+	memset(p, 0, sizeof *p);
+	if (!build_lattice(nx, ny, re, n_dir, 12345u, &p->a))
+		return 0;
+	size_t n = p->a.n;
+	p->b = malloc(n * sizeof *p->b), p->x = malloc(n * sizeof *p->x);
+	p->xr = malloc(n * sizeof *p->xr), p->work = malloc(4 * n * sizeof *p->work);
+	if (!p->b || !p->x || !p->xr || !p->work || !jacobi_init(&p->a, &p->jac))
+		return 0;
+	make_rhs(n, 777u, p->b);
+	if (!n_dir) /* all-Neumann: the right-hand side must be in the range of A */
+		remove_mean(n, p->b);
+	return amg_create(cap_rows ? cap_rows : n, cap_nnz ? cap_nnz : p->a.nnz, &p->m) == MPS_OK;
 }
 
-/* Timings for the record: the best of a few repetitions (the machine may be shared). */
-static void time_case(int nx, int ny, double re)
+static void problem_free(struct problem *p)
 {
-	struct csr a;
-	if (!build_lattice(nx, ny, re, 4, 4242u, &a)) {
+	amg_destroy(&p->m);
+	free(p->b), free(p->x), free(p->xr), free(p->work), free(p->jac.inv_diag);
+	csr_free(&p->a);
+}
+
+static double rel_diff(size_t n, const double *x, const double *ref)
+{
+	double num = 0.0, den = 0.0;
+	for (size_t i = 0; i < n; i++)
+		num += (x[i] - ref[i]) * (x[i] - ref[i]), den += ref[i] * ref[i];
+	return sqrt(num / den);
+}
+
+/* (1), (2), (4): AMG-PCG against Jacobi-PCG. Tolerances: AMG-PCG must reach the requested
+ * relative residual 1e-8 (recomputed from the matrix, not CG's recursive residual); the
+ * reference is solved to 1e-12, and the two solutions must agree to 1e-6 (with condition
+ * numbers near 1e5 a 1e-8 residual allows that much error, since the residual left by CG is
+ * mostly oscillatory, observed differences are near 1e-9). Singular cases compare zero-mean
+ * solutions. */
+static void check_solve(int nx, int ny, double re, int n_dir)
+{
+	struct problem p;
+	if (!problem_init(&p, nx, ny, re, n_dir, 0, 0)) {
 		CHECK(0, "allocation");
+		problem_free(&p);
 		return;
 	}
-	size_t n = a.n;
-	double *b = malloc(n * sizeof *b), *x = malloc(n * sizeof *x);
-	double *work = malloc(4 * n * sizeof *work);
-	struct amg *m = NULL;
-	if (!b || !x || !work || amg_create(n, a.nnz, &m) != MPS_OK) {
+	size_t n = p.a.n;
+	enum mps_status st = amg_setup(p.m, n, p.a.row_start, p.a.col, p.a.val);
+	CHECK(st == MPS_OK, "amg_setup: status %d", (int)st);
+	struct amg_info info;
+	amg_get_info(p.m, &info);
+	int it_amg = pcg(&p.a, p.b, p.x, 1e-8, 500, amg_apply_cb, p.m, p.work);
+	if (!n_dir)
+		remove_mean(n, p.x);
+	double res = true_residual(&p.a, p.b, p.x, p.work);
+	(void)pcg(&p.a, p.b, p.xr, 1e-12, 20000, jacobi_apply, &p.jac, p.work);
+	if (!n_dir)
+		remove_mean(n, p.xr);
+	double diff = rel_diff(n, p.x, p.xr);
+	int it_jac = pcg(&p.a, p.b, p.xr, 1e-8, 20000, jacobi_apply, &p.jac, p.work);
+	int it_ic = -1;
+	struct ic0 ic = {0};
+	if (n_dir && ic0_factor(&p.a, &ic)) /* IC(0) for the record (not for a singular A) */
+		it_ic = pcg(&p.a, p.b, p.xr, 1e-8, 20000, ic0_apply, &ic, p.work);
+	ic0_free(&ic);
+	printf("%dx%d re=%.1f %s: n=%zu nnz=%zu, %d levels (opc %.2f); CG iterations to 1e-8: "
+	       "AMG %d (true residual %.1e), Jacobi %d, IC(0) %d; AMG vs Jacobi(1e-12) %.1e\n",
+	       nx, ny, re, n_dir ? "Dirichlet" : "all-Neumann", n, p.a.nnz, info.levels,
+	       info.operator_complexity, it_amg, res, it_jac, it_ic, diff);
+	CHECK(it_amg <= 500 && res <= 1e-8, "AMG-PCG residual %.2e after %d it", res, it_amg);
+	CHECK(diff <= 1e-6, "AMG and Jacobi solutions differ by %.2e", diff);
+	CHECK(4 * it_amg < it_jac, "AMG %d it vs Jacobi %d it", it_amg, it_jac);
+	problem_free(&p);
+}
+
+/* (3): x.(M^{-1} y) = y.(M^{-1} x) to 1e-10 relative (the V-cycle is symmetric by
+ * construction; only rounding separates the two), and x.(M^{-1} x) > 0. */
+static void check_symmetry(double re, int n_dir)
+{
+	struct problem p;
+	if (!problem_init(&p, 200, 120, re, n_dir, 0, 0)) {
 		CHECK(0, "allocation");
-		goto out;
+		problem_free(&p);
+		return;
 	}
-	make_rhs(n, 99u, b);
-	double t_setup = 1e30, t_apply = 1e30, t_spmv = 1e30, t_solve = 1e30;
+	size_t n = p.a.n;
+	double *x = p.work, *y = p.work + n, *mx = p.work + 2 * n, *my = p.work + 3 * n;
+	CHECK(amg_setup(p.m, n, p.a.row_start, p.a.col, p.a.val) == MPS_OK, "amg_setup");
+	uint64_t seed = 31u;
+	double worst = 0.0, min_xmx = INFINITY;
+	for (int t = 0; t < 3; t++) {
+		for (size_t i = 0; i < n; i++)
+			x[i] = 2.0 * uniform(&seed) - 1.0, y[i] = 2.0 * uniform(&seed) - 1.0;
+		amg_apply(p.m, x, mx);
+		amg_apply(p.m, y, my);
+		double xmy = dot(n, x, my), ymx = dot(n, y, mx);
+		worst = fmax(worst, fabs(xmy - ymx) / fabs(xmy));
+		min_xmx = fmin(min_xmx, dot(n, x, mx) / dot(n, x, x));
+	}
+	printf("symmetry re=%.1f %s: max |x.My - y.Mx| / |x.My| = %.1e, min x.Mx / x.x = %.2e\n", re,
+	       n_dir ? "Dirichlet" : "all-Neumann", worst, min_xmx);
+	CHECK(worst <= 1e-10, "amg_apply not symmetric: %.2e", worst);
+	CHECK(min_xmx > 0.0, "amg_apply not positive definite: %.2e", min_xmx);
+	problem_free(&p);
+}
+
+/* (5): the same bits with 1 and 2 threads, for setup, apply and a whole AMG-PCG solve; and
+ * for an object that was set up before with another matrix (no state leaks between setups). */
+static void check_threads(void)
+{
+#ifdef _OPENMP
+	struct problem p, q;
+	int ok = problem_init(&p, 200, 120, 3.1, 4, 0, 0);
+	ok = problem_init(&q, 200, 120, 2.1, 4, p.a.n, p.a.nnz) && ok;
+	if (!ok) {
+		CHECK(0, "allocation");
+		problem_free(&p), problem_free(&q);
+		return;
+	}
+	size_t n = p.a.n;
+	double *z1 = malloc(n * sizeof *z1), *z2 = malloc(n * sizeof *z2), *x1 = malloc(n * sizeof *x1);
+	int saved = omp_get_max_threads(), it[2] = {0, 0};
+	for (int t = 1; t <= 2 && z1 && z2 && x1; t++) {
+		omp_set_num_threads(t);
+		double *z = t == 1 ? z1 : z2, *x = t == 1 ? x1 : p.x;
+		struct amg *m = t == 1 ? p.m : q.m; /* q.m has first been set up with q's matrix */
+		CHECK(amg_setup(q.m, q.a.n, q.a.row_start, q.a.col, q.a.val) == MPS_OK, "setup q");
+		CHECK(amg_setup(m, n, p.a.row_start, p.a.col, p.a.val) == MPS_OK, "setup p");
+		amg_apply(m, p.b, z);
+		it[t - 1] = pcg(&p.a, p.b, x, 1e-8, 500, amg_apply_cb, m, p.work);
+	}
+	omp_set_num_threads(saved);
+	CHECK(z1 && z2 && x1 && !memcmp(z1, z2, n * sizeof *z1), "apply differs with 1 and 2 threads");
+	CHECK(z1 && z2 && x1 && !memcmp(x1, p.x, n * sizeof *x1) && it[0] == it[1],
+	      "PCG differs with 1 and 2 threads (%d vs %d it)", it[0], it[1]);
+	free(z1), free(z2), free(x1);
+	problem_free(&p), problem_free(&q);
+#else
+	CHECK(1, "built without OpenMP");
+#endif
+}
+
+/* A matrix small enough for one level: the preconditioner is the dense LDL^T solve, exact
+ * (Dirichlet) or exact on the range (all-Neumann), so CG needs one iteration. And the error
+ * statuses. */
+static void check_small_and_errors(void)
+{
+	for (int n_dir = 0; n_dir <= 4; n_dir += 4) {
+		struct problem p;
+		if (!problem_init(&p, 14, 10, 3.1, n_dir, 0, 0)) {
+			CHECK(0, "allocation");
+			problem_free(&p);
+			continue;
+		}
+		CHECK(amg_setup(p.m, p.a.n, p.a.row_start, p.a.col, p.a.val) == MPS_OK, "setup");
+		struct amg_info info;
+		amg_get_info(p.m, &info);
+		int it = pcg(&p.a, p.b, p.x, 1e-10, 50, amg_apply_cb, p.m, p.work);
+		CHECK(info.levels == 1 && info.coarse_direct && it == 1,
+		      "n=%zu: %d levels, %d CG iterations", p.a.n, info.levels, it);
+		size_t n = p.a.n;
+		CHECK(amg_setup(p.m, n + 1, p.a.row_start, p.a.col, p.a.val) == MPS_ERR_CAPACITY,
+		      "no capacity error");
+		p.a.val[p.a.row_start[1] + 1] = -1.0; /* row 1: diagonal is its second entry */
+		CHECK(p.a.col[p.a.row_start[1] + 1] == 1 &&
+			      amg_setup(p.m, n, p.a.row_start, p.a.col, p.a.val) == MPS_ERR_NUMERICAL,
+		      "negative diagonal not reported");
+		problem_free(&p);
+	}
+}
+
+/* Timings for the record: best of 3 (the machine may be shared). */
+static void time_case(int nx, int ny, double re, int compare)
+{
+	struct problem p;
+	if (!problem_init(&p, nx, ny, re, 4, 0, 0)) {
+		CHECK(0, "allocation");
+		problem_free(&p);
+		return;
+	}
+	size_t n = p.a.n;
+	double t_setup = INFINITY, t_apply = INFINITY, t_spmv = INFINITY, t_solve = INFINITY;
 	int it = 0;
-	for (int rep = 0; rep < 5; rep++) {
+	for (int rep = 0; rep < 3; rep++) {
 		double t0 = now_s();
-		enum mps_status st = amg_setup(m, n, a.row_start, a.col, a.val);
+		enum mps_status st = amg_setup(p.m, n, p.a.row_start, p.a.col, p.a.val);
 		double t1 = now_s();
 		CHECK(st == MPS_OK, "amg_setup: status %d", (int)st);
-		amg_apply(m, b, x);
+		amg_apply(p.m, p.b, p.x);
 		double t2 = now_s();
-		spmv(&a, b, x);
+		spmv(&p.a, p.b, p.x);
 		double t3 = now_s();
-		it = pcg(&a, b, x, 1e-8, 500, amg_apply_cb, m, work);
+		it = pcg(&p.a, p.b, p.x, 1e-8, 500, amg_apply_cb, p.m, p.work);
 		double t4 = now_s();
 		t_setup = fmin(t_setup, t1 - t0), t_apply = fmin(t_apply, t2 - t1);
 		t_spmv = fmin(t_spmv, t3 - t2), t_solve = fmin(t_solve, t4 - t3);
 	}
 	struct amg_info info;
-	amg_get_info(m, &info);
-	printf("timing %dx%d re=%.1f n=%zu nnz=%zu: levels", nx, ny, re, n, a.nnz);
-	for (int l = 0; l < info.levels && l < 16; l++)
+	amg_get_info(p.m, &info);
+#ifdef _OPENMP
+	int threads = omp_get_max_threads();
+#else
+	int threads = 1;
+#endif
+	printf("timing %dx%d re=%.1f n=%zu nnz=%zu, %d thread(s): rows/nnz per level", nx, ny, re, n,
+	       p.a.nnz, threads);
+	for (int l = 0; l < info.levels && l < AMG_INFO_LEVELS; l++)
 		printf(" %zu/%zu", info.rows[l], info.nnz[l]);
-	printf(" (opc %.2f)\n  setup %.1f ms, apply %.1f ms, SpMV %.2f ms (setup = %.1f SpMV, "
-	       "apply = %.1f SpMV); AMG-PCG to 1e-8: %d it, %.1f ms\n",
-	       info.operator_complexity, 1e3 * t_setup, 1e3 * t_apply, 1e3 * t_spmv,
-	       t_setup / t_spmv, t_apply / t_spmv, it, 1e3 * t_solve);
-out:
-	amg_destroy(&m);
-	free(b), free(x), free(work);
-	csr_free(&a);
+	printf(" (opc %.2f)\n  setup %.1f ms = %.1f SpMV, apply %.1f ms = %.1f SpMV, SpMV %.2f ms; "
+	       "AMG-PCG to 1e-8: %d it, %.0f ms\n",
+	       info.operator_complexity, 1e3 * t_setup, t_setup / t_spmv, 1e3 * t_apply,
+	       t_apply / t_spmv, 1e3 * t_spmv, it, 1e3 * t_solve);
+	if (compare) {
+		double t0 = now_s();
+		int it_jac = pcg(&p.a, p.b, p.x, 1e-8, 20000, jacobi_apply, &p.jac, p.work);
+		double t1 = now_s();
+		struct ic0 ic = {0};
+		int it_ic = ic0_factor(&p.a, &ic) ? pcg(&p.a, p.b, p.x, 1e-8, 20000, ic0_apply, &ic, p.work) : -1;
+		double t2 = now_s();
+		ic0_free(&ic);
+		printf("  Jacobi-PCG %d it, %.0f ms; IC(0)-PCG (serial) %d it, %.0f ms incl. factor\n",
+		       it_jac, 1e3 * (t1 - t0), it_ic, 1e3 * (t2 - t1));
+	}
+	problem_free(&p);
 }
 
+/* test_amg            the checks, then timings at N = 29,400 and 186,000
+ * test_amg nx ny re   timings for one lattice, with Jacobi- and IC(0)-PCG for comparison */
 int main(int argc, char **argv)
 {
 	if (argc == 4) {
-		time_case(atoi(argv[1]), atoi(argv[2]), atof(argv[3]));
+		time_case(atoi(argv[1]), atoi(argv[2]), atof(argv[3]), 1);
 		return unit_report();
 	}
-	check_case(200, 120, 3.1, 4);
-	check_case(200, 120, 2.1, 4);
-	check_case(200, 120, 3.1, 0);
-	check_case(200, 120, 2.1, 0);
+	check_solve(200, 120, 3.1, 4);
+	check_solve(200, 120, 2.1, 4);
+	check_solve(200, 120, 3.1, 0);
+	check_solve(200, 120, 2.1, 0);
+	check_symmetry(3.1, 4);
+	check_symmetry(2.1, 0);
+	check_threads();
+	check_small_and_errors();
+	time_case(200, 150, 3.1, 0);
+	time_case(500, 375, 3.1, 0);
+	time_case(200, 150, 2.1, 0);
+	time_case(500, 375, 2.1, 0);
 	return unit_report();
 }
