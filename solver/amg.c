@@ -4,12 +4,13 @@
  *
  *  1. Strength. j is a strong neighbour of i when -a_ij >= theta sqrt(m_i m_j), where
  *     m_i = max_{k != i} (-a_ik). Measuring against the row maxima (as in classical AMG,
- *     Stueben 2001, section 4.3) rather than against the diagonal makes the test independent of
+ *     Stueben 2001, "A review of algebraic multigrid") rather than against the diagonal makes the test independent of
  *     the stencil width: with re = 2.1 or 3.1 l0 the nearest lattice neighbours carry 16 % or
  *     10 % of a_ii, so a diagonal-relative threshold would tie theta to re. theta = 0.45 keeps
- *     the 8 nearest neighbours of a perturbed lattice.
+ *     the 8 nearest neighbours of a perturbed lattice at re = 3.1, the 4 nearest and some
+ *     diagonal ones at re = 2.1.
  *  2. Aggregation, the greedy three-pass algorithm of Vanek, Mandel & Brezina 1996 (Computing
- *     56, section 4.1): (1) each node whose strong neighbourhood is still free becomes a root
+ *     56, "Algebraic multigrid by smoothed aggregation ..."), without the smoothing of P: (1) each node whose strong neighbourhood is still free becomes a root
  *     and takes that neighbourhood; (2) every remaining node joins the pass-1 aggregate it is
  *     most strongly connected to; (3) what is left forms aggregates from its free strong
  *     neighbours, or joins its largest neighbour's aggregate. Rows with no off-diagonal entry
@@ -24,8 +25,8 @@
  *     linear and symmetric, fix that: the coarse correction is over-corrected by alpha = 1.8
  *     (Braess 1995, Computing 55) and the cycle is a W-cycle (two coarse iterations per level;
  *     Notay's AGMG, ETNA 37 (2010), uses its Krylov-accelerated form, the K-cycle, which would
- *     make the preconditioner nonlinear). Coarse levels shrink 6-9x, so the W-cycle costs
- *     about a third of an extra fine-level smoothing.
+ *     make the preconditioner nonlinear). Coarse levels shrink 6-9x and hold 4-10 % of the
+ *     fine nnz, so visiting level l 2^l times adds only 10-25 % to the cost of a cycle.
  *  5. Smoother: one sweep of block Gauss-Seidel before (forward) and after (backward) the
  *     coarse correction. Blocks are fixed runs of GS_BLOCK rows, independent of the thread
  *     count: inside a block the sweep uses the newest values, across blocks the values from
@@ -44,14 +45,23 @@
  * of the level below are <= 1 (induction, exact at the coarsest), so those of B_c A_c are
  * <= 1 + (alpha - 1) |S|_A^2 <= alpha < 2.
  *
- * Measured (tests/test_amg.c, perturbed 2D lattices, CG to 1e-8 from zero, 1 thread, a
- * shared 2-core machine): N = 29,400: 12 (re = 3.1) / 15 (re = 2.1) iterations, setup
- * ~11 SpMV, one apply ~6 SpMV; N = 186,000: 13 / 16 iterations; Jacobi-PCG needs 30x more.
+ * Measured (tests/test_amg.c: perturbed 2D lattices, Dirichlet in the last 4 columns, CG to a
+ * relative residual of 1e-8 from zero, one thread, on a shared 2-core machine, so the times
+ * are rough):
+ *     N        re   AMG-PCG  Jacobi-PCG  IC(0)-PCG   setup     one apply   (1 SpMV)
+ *     29,400   3.1    12        427        103       ~7 SpMV   ~3-4 SpMV   0.5-0.9 ms
+ *     29,400   2.1    15        637        160      ~15 SpMV   ~6 SpMV     0.3 ms
+ *     186,000  3.1    12       1079        253       ~7 SpMV   ~4-5 SpMV   3.7-6 ms
+ *     186,000  2.1    16       1608        400      ~15 SpMV   ~6.5 SpMV   1.8-3 ms
+ * The all-Neumann versions take 11-15 iterations. Setup: ~30 % row scan, ~25 % aggregation
+ * (sequential), ~45 % Galerkin product (bound by the store-to-load chain of the sums).
  *
- * Memory: amg_create allocates everything: per level l, rows capacity_rows / 2^l (a level
- * that would not halve ends the hierarchy), and one pool of capacity_nnz entries for all
- * coarse matrices (coarse levels here take 4-14 % of the fine nnz; the pool must also hold
- * the uncompacted rows of the level being built, bounded by the nnz of its fine level). */
+ * Memory: amg_create allocates everything: per level l, arrays for capacity_rows / 2^l rows
+ * (a level that would not halve ends the hierarchy), about 110 bytes per fine row in all, and
+ * one pool of capacity_nnz entries (12 bytes each) for all coarse matrices. Coarse levels
+ * take 4-14 % of the fine nnz here, but the pool must also hold the uncompacted rows of the
+ * level being built, bounded by the nnz of its fine level. If the pool or MAX_LEVELS runs
+ * out, the hierarchy ends there and its last level is smoothed instead of factored. */
 #include "amg.h"
 
 #include <math.h>
@@ -138,6 +148,7 @@ enum mps_status amg_create(size_t capacity_rows, size_t capacity_nnz, struct amg
 		return MPS_ERR_SYSTEM;
 	}
 	memset(a->marker, 0xff, (size_t)a->nthreads * a->marker_cap * sizeof(uint32_t));
+	a->nlev = 1, a->direct = 1; /* an empty matrix until the first setup: apply does nothing */
 	*out = a;
 	return MPS_OK;
 }

@@ -23,8 +23,9 @@ void amg_destroy(struct amg **a);
 
 /* Build the hierarchy for the CSR matrix row_start[n + 1], col[nnz] (ascending in each row,
  * diagonal included), val[nnz]. The arrays are borrowed: they must stay unchanged until the
- * next amg_setup. MPS_ERR_CAPACITY when n or nnz exceed the capacity; MPS_ERR_NUMERICAL for a
- * negative or non-finite diagonal. */
+ * next amg_setup. MPS_ERR_CAPACITY when n or nnz exceed the capacity, MPS_ERR_INPUT for
+ * columns not strictly ascending in a row, MPS_ERR_NUMERICAL for a negative or non-finite
+ * diagonal (a missing or zero diagonal makes the row inert: z_i gets no smoothing update). */
 enum mps_status amg_setup(struct amg *a, size_t n, const uint32_t *row_start, const uint32_t *col,
 			  const double *val) MPS_MUST_CHECK;
 

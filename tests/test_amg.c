@@ -6,8 +6,16 @@
  * are not unknowns but add their weight to the diagonal of their neighbours. Without them the
  * matrix is the singular all-Neumann Laplacian.
  *
- * Oracles: Jacobi-preconditioned CG (independent of amg.c) solved to 1e-12, true residuals
- * recomputed from the matrix, and the symmetry and thread-count invariance of amg_apply. */
+ * Checks, against oracles independent of amg.c: AMG-preconditioned CG reaches a true relative
+ * residual of 1e-8 and agrees with Jacobi-PCG solved to 1e-12, in under a quarter of Jacobi's
+ * iterations (re = 3.1 and 2.1, Dirichlet and all-Neumann); amg_apply is symmetric and
+ * positive definite; setup, apply and a whole solve give the same bits with 1 and 2 threads and
+ * after a setup with another matrix; a one-level matrix is solved exactly (dense LDL^T); bad
+ * input gives the documented statuses. Then timings for the record (N = 29,400 and 186,000).
+ * IC(0)-PCG iterations are printed for comparison.
+ *
+ *   test_amg              the checks and timings
+ *   test_amg nx ny re     timings for one lattice, with Jacobi- and IC(0)-PCG solve times */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -125,7 +133,7 @@ static double dot(size_t n, const double *x, const double *y)
 	size_t nch = (n + CHUNK - 1) / CHUNK;
 	double part[4096], s = 0.0;
 	if (nch > 4096)
-		return NAN;
+		return (double)NAN;
 #pragma omp parallel for schedule(static)
 	for (size_t c = 0; c < nch; c++) {
 		double t = 0.0;
@@ -389,7 +397,7 @@ static void check_symmetry(double re, int n_dir)
 	double *x = p.work, *y = p.work + n, *mx = p.work + 2 * n, *my = p.work + 3 * n;
 	CHECK(amg_setup(p.m, n, p.a.row_start, p.a.col, p.a.val) == MPS_OK, "amg_setup");
 	uint64_t seed = 31u;
-	double worst = 0.0, min_xmx = INFINITY;
+	double worst = 0.0, min_xmx = HUGE_VAL;
 	for (int t = 0; t < 3; t++) {
 		for (size_t i = 0; i < n; i++)
 			x[i] = 2.0 * uniform(&seed) - 1.0, y[i] = 2.0 * uniform(&seed) - 1.0;
@@ -463,10 +471,25 @@ static void check_small_and_errors(void)
 		size_t n = p.a.n;
 		CHECK(amg_setup(p.m, n + 1, p.a.row_start, p.a.col, p.a.val) == MPS_ERR_CAPACITY,
 		      "no capacity error");
+		uint32_t k1 = p.a.row_start[1], tmp = p.a.col[k1]; /* row 1: columns 0, 1, 2, ... */
+		p.a.col[k1] = p.a.col[k1 + 1], p.a.col[k1 + 1] = tmp;
+		CHECK(amg_setup(p.m, n, p.a.row_start, p.a.col, p.a.val) == MPS_ERR_INPUT,
+		      "unsorted columns not reported");
+		p.a.col[k1 + 1] = p.a.col[k1], p.a.col[k1] = tmp;
 		p.a.val[p.a.row_start[1] + 1] = -1.0; /* row 1: diagonal is its second entry */
 		CHECK(p.a.col[p.a.row_start[1] + 1] == 1 &&
 			      amg_setup(p.m, n, p.a.row_start, p.a.col, p.a.val) == MPS_ERR_NUMERICAL,
 		      "negative diagonal not reported");
+		struct amg *fresh = NULL; /* apply before any setup, and n = 0: nothing to do */
+		CHECK(amg_create(10, 100, &fresh) == MPS_OK, "amg_create");
+		if (fresh)
+			amg_apply(fresh, p.b, p.x);
+		amg_destroy(&fresh);
+		CHECK(fresh == NULL, "amg_destroy sets NULL");
+		amg_destroy(&fresh);
+		uint32_t empty_start = 0;
+		CHECK(amg_setup(p.m, 0, &empty_start, p.a.col, p.a.val) == MPS_OK, "empty matrix");
+		amg_apply(p.m, p.b, p.x);
 		problem_free(&p);
 	}
 }
@@ -481,7 +504,7 @@ static void time_case(int nx, int ny, double re, int compare)
 		return;
 	}
 	size_t n = p.a.n;
-	double t_setup = INFINITY, t_apply = INFINITY, t_spmv = INFINITY, t_solve = INFINITY;
+	double t_setup = HUGE_VAL, t_apply = HUGE_VAL, t_spmv = HUGE_VAL, t_solve = HUGE_VAL;
 	int it = 0;
 	for (int rep = 0; rep < 3; rep++) {
 		double t0 = now_s();
