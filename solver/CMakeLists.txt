@@ -22,6 +22,7 @@ add_library(mpsflow_core STATIC
   checkpoint.c
   diagnostics.c
   io_hdf5.c
+  means.c
   io_series.c
   summary.c
   run.c

@@ -60,7 +60,7 @@ static int get(FILE *f, uint64_t *hash, void *data, size_t n)
 }
 
 enum mps_status checkpoint_write(const char *path, const struct sim *s, const int64_t *snap_steps,
-				 size_t n_snap)
+				 size_t n_snap, const void *extra, size_t extra_len)
 {
 	char tmp[4200];
 	snprintf(tmp, sizeof tmp, "%s.tmp", path);
@@ -86,6 +86,9 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 	put(&w, p->wall, p->count);
 	put(&w, p->out, p->count);
 	put(&w, snap_steps, n_snap * sizeof(int64_t));
+	uint64_t elen = extra_len;
+	put(&w, &elen, sizeof elen);
+	put(&w, extra, extra_len);
 	uint64_t h = w.hash;
 	put(&w, &h, sizeof h);
 	if (fclose(w.f) != 0 || !w.ok) {
@@ -97,7 +100,7 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 }
 
 enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_steps,
-				size_t *n_snap, FILE *err)
+				size_t *n_snap, void *extra, size_t extra_len, FILE *err)
 {
 	FILE *f = fopen(path, "rb");
 	if (!f) {
@@ -144,6 +147,15 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 	     get(f, &h, p->out, p->count);
 	snaps = malloc(((size_t)st.n_snap + 1) * sizeof(int64_t));
 	ok = ok && snaps && get(f, &h, snaps, (size_t)st.n_snap * sizeof(int64_t));
+	uint64_t elen = 0;
+	ok = ok && get(f, &h, &elen, sizeof elen);
+	if (ok && elen != extra_len) {
+		fprintf(err, "%s: checkpoint holds %llu bytes of time means, the case needs %zu "
+			     "(the means grid or body changed)\n",
+			path, (unsigned long long)elen, extra_len);
+		goto done;
+	}
+	ok = ok && get(f, &h, extra, extra_len);
 	uint64_t expect = h, stored = 0;
 	ok = ok && fread(&stored, sizeof stored, 1, f) == 1;
 	if (!ok || stored != expect) {

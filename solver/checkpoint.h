@@ -14,11 +14,14 @@
 #include <stdio.h>
 #include "sim.h"
 
+/* extra: an opaque block of extra_len bytes stored with the state (the time means). */
 enum mps_status checkpoint_write(const char *path, const struct sim *s, const int64_t *snap_steps,
-				 size_t n_snap) MPS_MUST_CHECK;
+				 size_t n_snap, const void *extra, size_t extra_len) MPS_MUST_CHECK;
 
-/* Read into a sim created from the same case. *snap_steps is malloc'ed (caller frees). */
+/* Read into a sim created from the same case. *snap_steps is malloc'ed (caller frees). The
+ * extra block must have exactly extra_len bytes (a mismatch is MPS_ERR_INPUT). */
 enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_steps,
-				size_t *n_snap, FILE *err) MPS_MUST_CHECK;
+				size_t *n_snap, void *extra, size_t extra_len,
+				FILE *err) MPS_MUST_CHECK;
 
 #endif

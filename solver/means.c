@@ -4,8 +4,9 @@
  * paper's eq. (3) at radius re_p, over fluid particles only (walls carry mirrored or zero
  * velocities and extrapolated pressures, which are not flow values). Shepard reproduces a
  * constant field exactly and a linear one only where the neighbourhood is symmetric about
- * the probe (the first moment sum_j W (r_j - x) vanishes), so its error is O(re_p grad f)
- * next to walls and O(dx^2) in the interior of a near-lattice.
+ * the probe (the first moment sum_j W (r_j - x) / sum_j W vanishes): elsewhere the error is
+ * grad f times that moment, a fraction of dx between lattice symmetry points (0.017 dx at
+ * (0.3, 0.2) dx off a node, tests/test_means.c) and up to O(re_p) beside a wall.
  *
  * The grid of s->nb was built at the start of the step, at r^n; positions have since moved by
  * dt |u| (CFL 0.1-0.3 dx). A probe scans the 3 x 3 cells around it (cells >= re_max +
@@ -352,6 +353,7 @@ void means_sample(struct means *m, const struct sim *s)
 	uint32_t *qbuf = m->qbuf;
 	int64_t dropped = 0;
 	const int nt = m->nthreads;
+	(void)nt; /* used only by the pragma */
 #pragma omp parallel num_threads(nt) reduction(+ : dropped)
 	{
 #ifdef _OPENMP
@@ -700,7 +702,8 @@ static enum mps_status write_grid(const struct means *m, const char *path)
 {
 	const size_t n = m->nx * m->ny;
 	double *mu = malloc(sizeof(double) * (n + 1)), *mv = malloc(sizeof(double) * (n + 1));
-	double *mp = malloc(sizeof(double) * (n + 1)), *scratch = malloc(sizeof(double) * (2 * n + 1));
+	double *mp = malloc(sizeof(double) * (n + 1));
+	double *scratch = malloc(sizeof(double) * (2 * n + 1));
 	enum mps_status st = MPS_ERR_SYSTEM;
 	if (!mu || !mv || !mp || !scratch) {
 		fprintf(stderr, "%s: out of memory for %zu probes\n", path, n);
@@ -742,17 +745,17 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 	}
 	const double q = 0.5 * c->rho * c->u * c->u; /* Pa, dynamic pressure */
 	size_t len = 0;
-	int k = snprintf(text, head,
-			 "# time-mean pressure on the body's first wall layer; cp_mean = (p_mean_pa - "
-			 "p_ref)/(0.5 rho U^2) with p_ref = output pressure mps.p_out = %.17g Pa, rho "
-			 "= %.17g kg/m^3, U = %.17g m/s; window t = %.17g .. %.17g s, %lld samples; "
-			 "faces A front x = xc - D/2, B upper, C rear, D lower, with (xc, yc) = "
-			 "(%.17g, %.17g) m, D = %.17g m; arc_over_d = s/D clockwise from the "
-			 "front-lower corner (up A, then B, C, D); a corner belongs to the face that "
-			 "begins there\n"
-			 "id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n",
-			 c->p_out, c->rho, c->u, m->hdr->t_first, m->hdr->t_last,
-			 (long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d);
+	int k = snprintf(
+		text, head,
+		"# time-mean pressure on the body's first wall layer; cp_mean = (p_mean_pa - "
+		"p_ref)/(0.5 rho U^2) with p_ref = output pressure mps.p_out = %.12g Pa, "
+		"rho = %.12g kg/m^3, U = %.12g m/s; window t = %.12g .. %.12g s, %lld samples; "
+		"faces A front x = xc - D/2, B upper, C rear, D lower, with (xc, yc) = "
+		"(%.12g, %.12g) m, D = %.12g m; arc_over_d = s/D clockwise from the front-lower "
+		"corner (up A, then B, C, D); a corner belongs to the face that begins there\n"
+		"id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n",
+		c->p_out, c->rho, c->u, m->hdr->t_first, m->hdr->t_last,
+		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d);
 	if (k < 0 || (size_t)k >= head) {
 		free(text);
 		fprintf(stderr, "%s: header too long\n", path);

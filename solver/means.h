@@ -30,8 +30,8 @@
  *   DIR/surface_pressure.csv: one row per surface particle in arc order.
  * Probes (and surface particles) without samples are NaN.
  *
- * Memory: nx ny (3 sums + 1 count) for the grid plus 6 words per surface particle; all of
- * it allocated by means_create, none by means_sample. */
+ * Memory: nx ny (3 sums + 1 count) words for the grid, 9 words per surface particle and one
+ * query buffer per thread; all of it allocated by means_create, none by means_sample. */
 #ifndef MPS_MEANS_H
 #define MPS_MEANS_H
 

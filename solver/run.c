@@ -16,6 +16,7 @@
 #include "checkpoint.h"
 #include "diagnostics.h"
 #include "io.h"
+#include "means.h"
 #include "sim.h"
 #include "summarize.h"
 #include "summary.h"
@@ -114,6 +115,16 @@ static enum mps_status snapshot(const char *dir, const struct sim *s, struct ser
 	return rc;
 }
 
+/* A checkpoint with the time means in it, and the means files beside it. */
+static enum mps_status save_state(const char *ckpt, const char *dir, const struct sim *s,
+				  const struct series *se, const struct means *m, void *mstate)
+{
+	means_state_save(m, mstate);
+	enum mps_status rc = checkpoint_write(ckpt, s, se->steps, se->n, mstate,
+					      means_state_bytes(m));
+	return rc == MPS_OK ? means_write(m, s, dir) : rc;
+}
+
 static const char *reason_of(enum mps_status rc)
 {
 	switch (rc) {
@@ -200,9 +211,19 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	struct sim *s = NULL;
 	struct series se = {0};
 	FILE *diag = NULL, *forces = NULL;
+	struct means *means = NULL;
+	void *mstate = NULL;
+	size_t mbytes = 0;
 	enum mps_status rc = sim_create(cfg, &s, err);
 	if (rc != MPS_OK)
 		return rc;
+	if ((rc = means_create(s, &means)) != MPS_OK)
+		goto done;
+	mbytes = means_state_bytes(means);
+	if (!(mstate = malloc(mbytes ? mbytes : 1))) {
+		rc = MPS_ERR_SYSTEM;
+		goto done;
+	}
 	char dir[3000];
 	if (o->out_dir) {
 		snprintf(dir, sizeof dir, "%s", o->out_dir);
@@ -219,7 +240,9 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	/* Everything that can be refused is checked before anything is written. */
 	if (o->restart) {
 		size_t n = 0;
-		rc = checkpoint_read(o->restart, s, &se.steps, &n, err);
+		rc = checkpoint_read(o->restart, s, &se.steps, &n, mstate, mbytes, err);
+		if (rc == MPS_OK)
+			rc = means_state_load(means, mstate, mbytes);
 		if (rc != MPS_OK)
 			goto done;
 		se.n = se.cap = n;
@@ -268,6 +291,7 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 			break;
 		}
 		ppe_sum += s->diag.ppe_iterations;
+		means_sample(means, s);
 		diagnostics_row(diag, s);
 		if (forces)
 			forces_row(forces, s->step, sim_time(s), &s->force);
@@ -277,7 +301,7 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 			fflush(diag);
 			if (forces)
 				fflush(forces);
-			if ((rc = checkpoint_write(ckpt, s, se.steps, se.n)) != MPS_OK)
+			if ((rc = save_state(ckpt, dir, s, &se, means, mstate)) != MPS_OK)
 				break;
 		}
 		double now = wall_now();
@@ -289,7 +313,7 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 			fflush(diag);
 			if (forces)
 				fflush(forces);
-			if ((rc = checkpoint_write(ckpt, s, se.steps, se.n)) == MPS_OK) {
+			if ((rc = save_state(ckpt, dir, s, &se, means, mstate)) == MPS_OK) {
 				fprintf(err, "\nmpsflow: signal %d: checkpoint written to %s at step %ld\n",
 					(int)stop_signal, ckpt, s->step);
 				snprintf(s->fail_message, sizeof s->fail_message,
@@ -303,7 +327,7 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		fflush(forces);
 	if (rc == MPS_OK) {
 		fflush(diag);
-		rc = checkpoint_write(ckpt, s, se.steps, se.n);
+		rc = save_state(ckpt, dir, s, &se, means, mstate);
 	}
 	if (!o->quiet)
 		progress(s, stop, t0, step0, tty, 1);
@@ -325,6 +349,8 @@ done:
 	if (forces)
 		fclose(forces);
 	free(se.steps);
+	free(mstate);
+	means_destroy(&means);
 	sim_destroy(&s);
 	return rc;
 }

@@ -3,7 +3,7 @@
 # binary (label integration) follow. Validation runs are labelled validation and are not
 # part of the default suite (scripts/validate.sh).
 set(MPS_UNIT_TESTS test_kernel test_operators test_neighbours test_config test_io test_ppe
-                   test_forces test_stats test_amg)
+                   test_forces test_stats test_amg test_means)
 foreach(t ${MPS_UNIT_TESTS} test_flows)
   add_executable(${t} ${t}.c)
   target_link_libraries(${t} PRIVATE mpsflow_core mpsflow_hdf5)
@@ -28,4 +28,6 @@ if(PVPYTHON)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh paraview $<TARGET_FILE:mpsflow>
                    ${CMAKE_SOURCE_DIR} ${PVPYTHON})
   set_tests_properties(pv_output PROPERTIES LABELS "integration;paraview")
+  add_test(NAME pv_means COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:test_means> $d >/dev/null && ${PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pv_check_means.py $d; r=$?; rm -rf $d; exit $r")
+  set_tests_properties(pv_means PROPERTIES LABELS "integration;paraview")
 endif()

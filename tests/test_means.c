@@ -7,8 +7,8 @@
  *     because Shepard's error for a linear field is grad f . sum_j W (r_j - x) / sum_j W,
  *     the normalised first moment, which vanishes only under symmetry. At probes shifted
  *     (0.3, 0.2) dx off a node the first moment does not vanish and the error is checked to
- *     be present (> 1e-4 grad f dx) and bounded (< re_p grad f): the tolerance is not met by
- *     construction. Sampling rules: every, start, once per step.
+ *     be present (> 1e-4 |grad f| dx; it is 0.017) and small (< 0.1 |grad f| dx): the
+ *     tolerance is not met by construction. Sampling rules: every, start, once per step.
  * (b) The time-mean grid of a uniform channel (10 D x 6 D at D/dx = 10, uniform start, no
  *     ramp, 60 steps, a sample every 2) equals U within 0.5 % (the channel test's
  *     tolerance, cli_tests.sh channel) and |v|/U < 0.5 % at every probe with samples in
@@ -174,15 +174,17 @@ static void test_lattice(void)
 				err = fmax(err, fabs(means_value_at(m, MEANS_P, i, j) - want));
 			}
 		const double gdx = hypot(gx, gy) * dx;
+		printf("lattice: linear p at probes (%.1f, %.1f) dx off the nodes: max error %.3g "
+		       "|grad p| dx\n", offsets[q][0], offsets[q][1], err / gdx);
 		if (q < 2)
 			CHECK(err < 1e-12 * scale,
 			      "linear p at %s probes: max error %.3g Pa (tol 1e-12 x %.3g Pa)",
 			      q ? "cell-centre" : "node", err, scale);
 		else
-			CHECK(err > 1e-4 * gdx && err < s->cfg.means_radius_over_dx * gdx,
-			      "linear p at asymmetric probes: error %.3g Pa, between 1e-4 and %.2g x "
-			      "|grad p| dx = %.3g Pa",
-			      err, s->cfg.means_radius_over_dx, gdx);
+			CHECK(err > 1e-4 * gdx && err < 0.1 * gdx,
+			      "linear p at asymmetric probes: error %.3g Pa, between 1e-4 and 0.1 "
+			      "x |grad p| dx = %.3g Pa",
+			      err, gdx);
 		means_destroy(&m);
 	}
 
@@ -256,8 +258,8 @@ static bool read_layers(hid_t file, const char *name, hid_t file_type, hid_t mem
 		  H5Sget_simple_extent_dims(space, dims, NULL) == 3 && dims[0] == 2 &&
 		  dims[1] == ny && dims[2] == nx && H5Tequal(type, file_type) > 0 &&
 		  H5Dread(set, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0;
-	CHECK(ok, "%s: missing, shape %llu x %llu x %llu (want 2 x %zu x %zu), wrong type or unreadable",
-	      path, (unsigned long long)dims[0], (unsigned long long)dims[1],
+	CHECK(ok, "%s: missing, unreadable, wrong type or shape %llu x %llu x %llu (want "
+		  "2 x %zu x %zu)", path, (unsigned long long)dims[0], (unsigned long long)dims[1],
 	      (unsigned long long)dims[2], ny, nx);
 	if (type >= 0)
 		H5Tclose(type);
@@ -293,9 +295,9 @@ static void check_hdf(const char *path, const struct means *m)
 	read_attr(root, "Origin", H5T_NATIVE_DOUBLE, 3, origin);
 	read_attr(root, "Spacing", H5T_NATIVE_DOUBLE, 3, spacing);
 	read_attr(root, "Direction", H5T_NATIVE_DOUBLE, 9, direction);
-	CHECK(same_bits(origin[0], x0) && same_bits(origin[1], y0) && same_bits(origin[2], -h / 2) &&
-		      same_bits(spacing[0], h) && same_bits(spacing[1], h) &&
-		      same_bits(spacing[2], h),
+	CHECK(same_bits(origin[0], x0) && same_bits(origin[1], y0) &&
+		      same_bits(origin[2], -h / 2) && same_bits(spacing[0], h) &&
+		      same_bits(spacing[1], h) && same_bits(spacing[2], h),
 	      "Origin (%g, %g, %g), Spacing (%g, %g, %g)", origin[0], origin[1], origin[2],
 	      spacing[0], spacing[1], spacing[2]);
 	bool identity = true;
@@ -342,7 +344,8 @@ static void check_hdf(const char *path, const struct means *m)
 		for (size_t j = 0; j < ny; j++)
 			for (size_t i = 0; i < nx; i++) {
 				double want = means_value_at(m, (enum means_field)f, i, j);
-				bad += !same_bits(d[j * nx + i], want) || !same_bits(d[n + j * nx + i], want);
+				bad += !same_bits(d[j * nx + i], want) ||
+				       !same_bits(d[n + j * nx + i], want);
 			}
 		CHECK(bad == 0, "%s: %zu of %zu values differ from means_value_at (x fastest, both "
 				"layers)", names[f], bad, 2 * n);
@@ -435,7 +438,8 @@ static void test_channel(const char *keep)
 	means_state_save(m, buf);
 	struct means *m2 = NULL;
 	CHECK(means_create(s, &m2) == MPS_OK, "means_create (copy)");
-	CHECK(means_state_load(m2, buf, bytes - 8) == MPS_ERR_INPUT, "short state is MPS_ERR_INPUT");
+	CHECK(means_state_load(m2, buf, bytes - 8) == MPS_ERR_INPUT,
+	      "short state is MPS_ERR_INPUT");
 	memcpy(buf2, buf, bytes);
 	buf2[8] ^= 1; /* nx */
 	CHECK(means_state_load(m2, buf2, bytes) == MPS_ERR_INPUT,
@@ -456,7 +460,8 @@ static void test_channel(const char *keep)
 	}
 	means_state_save(m, buf);
 	means_state_save(m2, buf2);
-	CHECK(memcmp(buf, buf2, bytes) == 0, "original and loaded copy stay bit-identical sampling on");
+	CHECK(memcmp(buf, buf2, bytes) == 0,
+	      "original and loaded copy stay bit-identical sampling on");
 
 	/* (d) the file, read back independently */
 	CHECK(means_write(m, s, da) == MPS_OK, "means_write after more samples");
@@ -602,19 +607,21 @@ static void test_surface(void)
 	CHECK(csv != NULL, "read %s", cp);
 	if (csv) {
 		char *line = strchr(csv, '\n');
-		CHECK(csv[0] == '#' && line && strstr(csv, "p_ref = output pressure mps.p_out = 5 Pa"),
+		CHECK(csv[0] == '#' && line &&
+			      strstr(csv, "p_ref = output pressure mps.p_out = 5 Pa"),
 		      "comment line states p_ref");
 		line = line ? line + 1 : csv;
-		CHECK(strncmp(line, "id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n", 53) == 0,
-		      "CSV header");
+		static const char header[] =
+			"id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n";
+		CHECK(strncmp(line, header, sizeof header - 1) == 0, "CSV header");
 		size_t rows = 0, bad_rows = 0;
 		const double q = 0.5 * c->rho * c->u * c->u;
 		for (char *r = strchr(line, '\n'); r && r[1]; r = strchr(r + 1, '\n')) {
 			long long id, samples;
 			double x, y, arc, pm, cpv;
 			char face;
-			int got = sscanf(r + 1, "%lld,%lf,%lf,%c,%lf,%lf,%lf,%lld", &id, &x, &y, &face,
-					 &arc, &pm, &cpv, &samples);
+			int got = sscanf(r + 1, "%lld,%lf,%lf,%c,%lf,%lf,%lf,%lld", &id, &x, &y,
+					 &face, &arc, &pm, &cpv, &samples);
 			struct means_surface_point pt;
 			means_surface_at(m, rows < ns ? rows : 0, &pt);
 			bad_rows += got != 8 || id != pt.id || !same_bits(x, pt.x) ||
