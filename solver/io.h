@@ -6,7 +6,9 @@
 #ifndef MPS_IO_H
 #define MPS_IO_H
 
+#include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include "particles.h"
 #include "status.h"
 
@@ -17,6 +19,29 @@
  * Field data: TimeValue (s), Step. Written to path + ".tmp", then renamed to path. */
 enum mps_status io_write_snapshot(const char *path, const struct particles *p, double time_s,
 				  long step) MPS_MUST_CHECK;
+
+/* One point array of an image: doubles or int64s, nx ny values, x fastest. */
+struct io_image_array {
+	const char *name;
+	const double *f64; /* or */
+	const int64_t *i64;
+};
+
+/* A scalar attribute of /VTKHDF (ParaView 5.11 cannot read FieldData of ImageData). */
+struct io_image_attr {
+	const char *name;
+	double f64;
+	int64_t i64;
+	bool is_int;
+};
+/* Write an nx x ny image (nodes x0 + i h, y0 + j h) as VTKHDF 1.0 ImageData that ParaView
+ * 5.11 opens: two identical z layers at -h/2 and +h/2 (5.11's reader crashes on a one-layer
+ * image), point arrays [2][ny][nx], attrs as attributes of /VTKHDF; atomically. scratch holds
+ * 2 nx ny doubles. */
+enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0, double y0,
+			       double h, const struct io_image_array *arrays, size_t narrays,
+			       const struct io_image_attr *attrs, size_t nattrs,
+			       void *scratch) MPS_MUST_CHECK;
 
 /* Write a ParaView file series index, {"file-series-version": "1.0", "files": [...]}, with
  * names relative to the series file's folder; atomically. */
