@@ -219,7 +219,6 @@ enum mps_status boundary_build(struct sim *s, FILE *err)
 		}
 	}
 	s->nb_box = box;
-	(void)err;
 	return MPS_OK;
 }
 

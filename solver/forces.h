@@ -12,6 +12,8 @@
 #ifndef MPS_FORCES_H
 #define MPS_FORCES_H
 
+#include <stdio.h>
+
 struct sim;
 
 struct forces {
@@ -24,6 +26,5 @@ void forces_compute(const struct sim *s, struct forces *f);
 
 /* forces.csv: the header line (with its newline), and one row per step. */
 extern const char forces_header[];
-#include <stdio.h>
 void forces_row(FILE *f, long step, double time_s, const struct forces *fo);
 #endif

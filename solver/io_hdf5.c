@@ -32,6 +32,7 @@
 struct writer {
 	const char *path; /* final path, for messages */
 	bool failed;      /* a message has been printed */
+	hid_t gcpl, dcpl; /* group and dataset creation properties (images: no modification times) */
 };
 
 /* H5Ewalk callback: keep the innermost (first, walking upward) description. */
@@ -108,15 +109,15 @@ static bool put_attr(struct writer *w, hid_t loc, const char *name, hid_t file_t
 	return ok;
 }
 
-/* The root attributes: Version int32[2] and Type, a 16-byte unterminated ASCII string. */
-static bool put_header(struct writer *w, hid_t root)
+/* The root attributes: Version int32[2] and Type, the data set type as a fixed-length ASCII
+ * string of exactly its length, unterminated (ParaView 5.11 compares the whole stored length). */
+static bool put_header(struct writer *w, hid_t root, const char *name)
 {
-	static const char name[] = "UnstructuredGrid";
 	static const int version[2] = {1, 0};
 	if (!put_attr(w, root, "Version", H5T_STD_I32LE, H5T_NATIVE_INT, 2, version))
 		return false;
 	hid_t str = H5Tcopy(H5T_C_S1);
-	bool ok = str >= 0 && H5Tset_size(str, sizeof name - 1) >= 0 &&
+	bool ok = str >= 0 && H5Tset_size(str, strlen(name)) >= 0 &&
 		  H5Tset_strpad(str, H5T_STR_NULLPAD) >= 0 && H5Tset_cset(str, H5T_CSET_ASCII) >= 0;
 	if (!ok)
 		fail(w, "string type for Type");
@@ -136,7 +137,7 @@ static bool put_grid(struct writer *w, hid_t root, const struct particles *p,
 	uint8_t *b = buf;
 	const int64_t cells = (int64_t)n, step64 = step;
 	size_t j;
-	bool ok = put_header(w, root) && put_i64(w, root, "NumberOfPoints", 1, &cells) &&
+	bool ok = put_header(w, root, "UnstructuredGrid") && put_i64(w, root, "NumberOfPoints", 1, &cells) &&
 		  put_i64(w, root, "NumberOfCells", 1, &cells) &&
 		  put_i64(w, root, "NumberOfConnectivityIds", 1, &cells);
 	for (j = 0; j <= n; j++)
@@ -191,7 +192,7 @@ static bool put_grid(struct writer *w, hid_t root, const struct particles *p,
 enum mps_status io_write_snapshot(const char *path, const struct particles *p, double time_s,
 				  long step)
 {
-	struct writer w = {path, false};
+	struct writer w = {path, false, H5P_DEFAULT, H5P_DEFAULT};
 	size_t len = strlen(path), n = 0;
 	char *tmp = malloc(len + sizeof ".tmp");
 	size_t *idx = malloc(sizeof *idx * (p->count + 1));
@@ -240,72 +241,8 @@ enum mps_status io_write_snapshot(const char *path, const struct particles *p, d
 
 /* ---- VTKHDF ImageData (the time-mean grid, means.c) ---- */
 
-#define MSG_SIZE 256
-
-
-
-
-
-struct h5w {
-	const char *path; /* final path, for messages */
-	bool failed;
-	hid_t gcpl, dcpl; /* creation properties: no modification times */
-};
-
-static herr_t image_innermost(unsigned n, const H5E_error2_t *err, void *data)
-{
-	if (n == 0 && err->desc)
-		snprintf(data, MSG_SIZE, "%s: %s", err->func_name, err->desc);
-	return 0;
-}
-
-static bool h5_fail(struct h5w *w, const char *what)
-{
-	char msg[MSG_SIZE] = "no HDF5 error message";
-	if (!w->failed) {
-		H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, image_innermost, msg);
-		fprintf(stderr, "%s: cannot write %s: HDF5: %s\n", w->path, what, msg);
-	}
-	H5Eclear2(H5E_DEFAULT);
-	w->failed = true;
-	return false;
-}
-
-/* Attribute name on loc: n elements (rank 1) of file_type, from data of mem_type. */
-static bool h5_attr(struct h5w *w, hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
-		    hsize_t n, const void *data)
-{
-	hid_t space = n ? H5Screate_simple(1, &n, NULL) : H5Screate(H5S_SCALAR);
-	if (space < 0)
-		return h5_fail(w, name);
-	hid_t attr = H5Acreate2(loc, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
-	bool ok = attr >= 0 && H5Awrite(attr, mem_type, data) >= 0;
-	if (!ok)
-		h5_fail(w, name);
-	if (attr >= 0 && H5Aclose(attr) < 0 && ok)
-		ok = h5_fail(w, name);
-	if (H5Sclose(space) < 0 && ok)
-		ok = h5_fail(w, name);
-	return ok;
-}
-
-/* Type = "ImageData": fixed-length ASCII of its 9 bytes, no terminating NUL. */
-static bool h5_type_attr(struct h5w *w, hid_t root)
-{
-	static const char name[] = "ImageData";
-	hid_t str = H5Tcopy(H5T_C_S1);
-	bool ok = str >= 0 && H5Tset_size(str, sizeof name - 1) >= 0 &&
-		  H5Tset_strpad(str, H5T_STR_NULLPAD) >= 0 && H5Tset_cset(str, H5T_CSET_ASCII) >= 0;
-	if (!ok)
-		h5_fail(w, "string type for Type");
-	ok = ok && h5_attr(w, root, "Type", str, str, 0, name);
-	if (str >= 0 && H5Tclose(str) < 0 && ok)
-		ok = h5_fail(w, "string type for Type");
-	return ok;
-}
-
 /* Dataset name[2][ny][nx] in loc: both z layers from the nx ny values of a. */
-static bool h5_layered(struct h5w *w, hid_t loc, const struct io_image_array *a, size_t nx,
+static bool put_layered(struct writer *w, hid_t loc, const struct io_image_array *a, size_t nx,
 		       size_t ny, void *scratch)
 {
 	const size_t n = nx * ny;
@@ -316,51 +253,49 @@ static bool h5_layered(struct h5w *w, hid_t loc, const struct io_image_array *a,
 	memcpy((char *)scratch + n * size, scratch, n * size);
 	hid_t space = H5Screate_simple(3, dims, NULL);
 	if (space < 0)
-		return h5_fail(w, a->name);
+		return fail(w, a->name);
 	hid_t set = H5Dcreate2(loc, a->name, is_int ? H5T_STD_I64LE : H5T_IEEE_F64LE, space,
 			       H5P_DEFAULT, w->dcpl, H5P_DEFAULT);
 	bool ok = set >= 0 && H5Dwrite(set, is_int ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, H5S_ALL,
 				       H5S_ALL, H5P_DEFAULT, scratch) >= 0;
 	if (!ok)
-		h5_fail(w, a->name);
+		fail(w, a->name);
 	if (set >= 0 && H5Dclose(set) < 0 && ok)
-		ok = h5_fail(w, a->name);
+		ok = fail(w, a->name);
 	if (H5Sclose(space) < 0 && ok)
-		ok = h5_fail(w, a->name);
+		ok = fail(w, a->name);
 	return ok;
 }
 
-static bool image_contents(struct h5w *w, hid_t file, size_t nx, size_t ny, double x0,
+static bool image_contents(struct writer *w, hid_t file, size_t nx, size_t ny, double x0,
 			   double y0, double h, const struct io_image_array *arrays, size_t narrays,
 			   const struct io_image_attr *attrs, size_t nattrs, void *scratch)
 {
-	static const int version[2] = {1, 0};
 	static const double direction[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
 	const int64_t extent[6] = {0, (int64_t)nx - 1, 0, (int64_t)ny - 1, 0, 1};
 	const double origin[3] = {x0, y0, -0.5 * h}, spacing[3] = {h, h, h};
 	hid_t root = H5Gcreate2(file, "VTKHDF", H5P_DEFAULT, w->gcpl, H5P_DEFAULT);
 	if (root < 0)
-		return h5_fail(w, "group /VTKHDF");
-	bool ok = h5_attr(w, root, "Version", H5T_STD_I32LE, H5T_NATIVE_INT, 2, version) &&
-		  h5_type_attr(w, root) &&
-		  h5_attr(w, root, "WholeExtent", H5T_STD_I64LE, H5T_NATIVE_INT64, 6, extent) &&
-		  h5_attr(w, root, "Origin", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, origin) &&
-		  h5_attr(w, root, "Spacing", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, spacing) &&
-		  h5_attr(w, root, "Direction", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 9, direction);
+		return fail(w, "group /VTKHDF");
+	bool ok = put_header(w, root, "ImageData") &&
+		  put_attr(w, root, "WholeExtent", H5T_STD_I64LE, H5T_NATIVE_INT64, 6, extent) &&
+		  put_attr(w, root, "Origin", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, origin) &&
+		  put_attr(w, root, "Spacing", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, spacing) &&
+		  put_attr(w, root, "Direction", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 9, direction);
 	for (size_t k = 0; ok && k < nattrs; k++)
-		ok = attrs[k].is_int ? h5_attr(w, root, attrs[k].name, H5T_STD_I64LE,
+		ok = attrs[k].is_int ? put_attr(w, root, attrs[k].name, H5T_STD_I64LE,
 					       H5T_NATIVE_INT64, 1, &attrs[k].i64)
-				     : h5_attr(w, root, attrs[k].name, H5T_IEEE_F64LE,
+				     : put_attr(w, root, attrs[k].name, H5T_IEEE_F64LE,
 					       H5T_NATIVE_DOUBLE, 1, &attrs[k].f64);
 	hid_t pd = ok ? H5Gcreate2(root, "PointData", H5P_DEFAULT, w->gcpl, H5P_DEFAULT) : -1;
 	if (ok && pd < 0)
-		ok = h5_fail(w, "group /VTKHDF/PointData");
+		ok = fail(w, "group /VTKHDF/PointData");
 	for (size_t k = 0; ok && k < narrays; k++)
-		ok = h5_layered(w, pd, &arrays[k], nx, ny, scratch);
+		ok = put_layered(w, pd, &arrays[k], nx, ny, scratch);
 	if (pd >= 0 && H5Gclose(pd) < 0 && ok)
-		ok = h5_fail(w, "group /VTKHDF/PointData");
+		ok = fail(w, "group /VTKHDF/PointData");
 	if (H5Gclose(root) < 0 && ok)
-		ok = h5_fail(w, "group /VTKHDF");
+		ok = fail(w, "group /VTKHDF");
 	return ok;
 }
 
@@ -370,7 +305,7 @@ enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0
 				   double h, const struct io_image_array *arrays, size_t narrays,
 				   const struct io_image_attr *attrs, size_t nattrs, void *scratch)
 {
-	struct h5w w = {path, false, -1, -1};
+	struct writer w = {path, false, -1, -1}; /* creation properties set below */
 	size_t len = strlen(path);
 	char *tmp = malloc(len + sizeof ".tmp");
 	if (!tmp) {
@@ -389,14 +324,14 @@ enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0
 	w.dcpl = H5Pcreate(H5P_DATASET_CREATE);
 	if (w.gcpl < 0 || w.dcpl < 0 || H5Pset_obj_track_times(w.gcpl, 0) < 0 ||
 	    H5Pset_obj_track_times(w.dcpl, 0) < 0)
-		ok = h5_fail(&w, "creation properties");
+		ok = fail(&w, "creation properties");
 	hid_t file = ok ? H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT) : -1;
 	if (ok && file < 0)
-		ok = h5_fail(&w, "temporary file (H5Fcreate)");
+		ok = fail(&w, "temporary file (H5Fcreate)");
 	ok = ok && image_contents(&w, file, nx, ny, x0, y0, h, arrays, narrays, attrs, nattrs,
 				  scratch);
 	if (file >= 0 && H5Fclose(file) < 0 && ok)
-		ok = h5_fail(&w, "file (H5Fclose)");
+		ok = fail(&w, "file (H5Fclose)");
 	if (w.gcpl >= 0)
 		H5Pclose(w.gcpl);
 	if (w.dcpl >= 0)

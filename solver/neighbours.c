@@ -1,6 +1,7 @@
 /* neighbours.c - cell grid (counting sort) and fixed-slot neighbour lists. */
 #include "neighbours.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -75,6 +76,7 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 {
 	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
 	double wx = cell_w(nb, 0), wy = cell_w(nb, 1);
+	assert(p->count <= nb->capacity);
 	for (size_t c = 0; c <= ncell; c++)
 		nb->cell_start[c] = 0;
 	for (size_t i = 0; i < p->count; i++) {
@@ -157,6 +159,7 @@ size_t neighbours_query(const struct neighbours *nb, const struct particles *p, 
 			double y, double radius, uint32_t *out, size_t cap)
 {
 	double wx = cell_w(nb, 0), wy = cell_w(nb, 1);
+	assert(radius <= nb->cutoff);
 	int cx = cell_coord(x, nb->box.x0, wx, nb->ncx, nb->box.periodic_x);
 	int cy = cell_coord(y, nb->box.y0, wy, nb->ncy, nb->box.periodic_y);
 	size_t k = 0;

@@ -44,7 +44,19 @@ void op_divergence(const struct particles *p, const struct neighbours *nb, doubl
 			double r = sqrt(r2);
 			if (r >= re || r2 <= 0.0)
 				continue;
-			sum += (dx * (u[j] - u[i]) + dy * (v[j] - v[i])) / r2 * kernel_w(r, re);
+			double uij = u[j] - u[i], vij = v[j] - v[i];
+			if (p->type[i] != MPS_FLUID || p->type[j] != MPS_FLUID) {
+				/* the wall particle of the pair; piston against side wall: the side */
+				size_t w = p->type[j] != MPS_FLUID ? j : i;
+				if (p->type[i] != MPS_FLUID && p->type[j] != MPS_FLUID &&
+				    p->wall[i] == MPS_WALL_SIDE)
+					w = i;
+				if (p->nx[w] != 0.0 || p->ny[w] != 0.0) { /* body corners have none */
+					double un = uij * p->nx[w] + vij * p->ny[w];
+					uij = un * p->nx[w], vij = un * p->ny[w];
+				}
+			}
+			sum += (dx * uij + dy * vij) / r2 * kernel_w(r, re);
 		}
 		div[i] = c * sum;
 	}

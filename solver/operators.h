@@ -7,6 +7,11 @@
  *   gradient         <grad f> = d/n0 sum_j (f_j - fhat_i) r_ij/|r_ij|^2 W      (eq. 6)
  *                    fhat_i = min(f_i, min_j f_j) for the minimum-pressure form, f_i otherwise
  *   divergence       <div u>  = d/n0 sum_j (r_ij . u_ij)/|r_ij|^2 W            (eq. 7)
+ *                    for a pair with a wall particle only the component of u_ij along that
+ *                    wall's normal (p->nx, p->ny) counts; piston against side wall: the side
+ *                    wall's; a wall particle without a normal (body corners) counts all of it.
+ *                    The tangential part r_t u_t is zero on a symmetric stencil and left only
+ *                    by the phase of fluid sliding over the wall lattice (docs/validation.md).
  *   Laplacian        <lap f>  = 2d/(lambda n0) sum_j W (f_j - f_i)             (eq. 8) */
 #ifndef MPS_OPERATORS_H
 #define MPS_OPERATORS_H

@@ -250,49 +250,6 @@ static size_t collide(struct sim *s)
 	return events;
 }
 
-/* Step 4: velocity divergence of u* (paper eq. 7) at F and W1, walls with their
- * prescribed velocity. For a pair with a wall particle only the component of u_ij along
- * that wall's normal counts (piston against side wall: the side wall's normal). The
- * tangential part r_t u_t of a fluid-wall pair is zero on a symmetric stencil and is left
- * only by the phase of the fluid sliding over the wall lattice: taken in, it oscillates with
- * period dx/u_slip, and integrated along the channel walls it drove inlet pressure swings of
- * +/-25 rho U^2 (slip walls, D/dx = 10), and at the square's faces a growing pressure
- * oscillation that blew the Re = 200 run up at 1.7 D/U (docs/validation.md). */
-static void divergence(struct sim *s, const double *u, const double *v, unsigned at)
-{
-	const struct particles *p = s->p;
-	const double re2 = s->re_g * s->re_g, c = 2.0 / s->n0_g;
-#pragma omp parallel for schedule(static)
-	for (size_t i = 0; i < p->count; i++) {
-		if (!(MPS_MASK(p->type[i]) & at))
-			continue;
-		const uint32_t *li = neighbours_of(s->nb, i);
-		const int wall_i = p->type[i] != MPS_FLUID;
-		double sum = 0.0;
-		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
-			uint32_t j = li[k];
-			double ddx, ddy;
-			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
-			double r2 = ddx * ddx + ddy * ddy;
-			if (r2 >= re2 || r2 <= 0.0)
-				continue;
-			double uij = u[j] - u[i], vij = v[j] - v[i];
-			const int wall_j = p->type[j] != MPS_FLUID;
-			if (wall_i || wall_j) {
-				size_t w = wall_j ? j : i;
-				if (wall_i && wall_j && p->wall[i] == MPS_WALL_SIDE)
-					w = i;
-				if (p->nx[w] != 0.0 || p->ny[w] != 0.0) { /* body corners have none */
-					double un = uij * p->nx[w] + vij * p->ny[w];
-					uij = un * p->nx[w], vij = un * p->ny[w];
-				}
-			}
-			sum += (ddx * uij + ddy * vij) / r2 * kernel_w(sqrt(r2), s->re_g);
-		}
-		s->div[i] = c * sum;
-	}
-}
-
 /* Step 6: the mixed source b_i of the SPD system (see ppe.h) at F and W1 rows. */
 static void source(struct sim *s)
 {
@@ -341,7 +298,7 @@ static enum mps_status check_and_measure(struct sim *s)
 	const double umax_allowed = c->max_velocity_over_u * c->u;
 	size_t nf = 0, ng = 0, low = 0, ndc = 0;
 	double sdev = 0.0, mdev = 0.0, umax = 0.0, dmax = 0.0, su = 0.0, sp = 0.0;
-	long step = s->step + 1;
+	const long step = s->fail_step; /* the step being checked */
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_GHOST) {
 			ng++;
@@ -471,7 +428,7 @@ enum mps_status sim_step(struct sim *s)
 
 	/* Steps 3-4: number density and divergence of u* at r* */
 	op_number_density(p, s->nb, s->re_n, fw, p->n);
-	divergence(s, s->us, s->vs, fw.at);
+	op_divergence(p, s->nb, s->re_g, s->n0_g, fw, s->us, s->vs, s->div);
 	t1 = now_s(), d->t_density = t1 - t0, t0 = t1;
 
 	/* Steps 5-7: roles, source, assembly and solve (warm start from P^n) */
@@ -518,12 +475,10 @@ enum mps_status sim_step(struct sim *s)
 	for (size_t i = 0; i < p->count; i++)
 		if (p->type[i] == MPS_FLUID)
 			s->us[i] = p->u[i], s->vs[i] = p->v[i];
-	divergence(s, s->us, s->vs, MPS_MASK(MPS_FLUID));
+	op_divergence(p, s->nb, s->re_g, s->n0_g,
+		      (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, s->us, s->vs, s->div);
 	t1 = now_s(), d->t_boundary = t1 - t0;
 
 	/* Step 13 */
-	s->step--; /* failure messages count the step being taken */
-	rc = check_and_measure(s);
-	s->step++;
-	return rc;
+	return check_and_measure(s);
 }
