@@ -28,6 +28,7 @@ add_library(mpsflow_core STATIC
   run.c
   stats.c
   summarize.c
+  wake.c
 )
 target_include_directories(mpsflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mpsflow_core PRIVATE

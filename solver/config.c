@@ -64,6 +64,7 @@ static const char *const ybc_words[] = { "slip_wall", "noslip_wall", "periodic",
 static const char *const initial_words[] = { "rest", "uniform", "taylor_green", NULL };
 static const char *const noslip_words[] = { "mirror", "zero", NULL };
 static const char *const outlet_words[] = { "frozen", "full", NULL };
+static const char *const divergence_words[] = { "plain", "corrected", NULL };
 static const char *const body_words[] = { "none", "square", NULL };
 static const char *const ppe_words[] = { "cg_jacobi", "cg_ic0", "cholmod", "cg_amg", NULL };
 _Static_assert(MPS_X_PERIODIC == 1 && MPS_Y_PERIODIC == 2 && MPS_INIT_TAYLOR_GREEN == 2 &&
@@ -176,6 +177,13 @@ static const struct key keys[] = {
 	    "velocity in the outlet band: frozen, or the full update", .words = outlet_words),
 	KEY("mps", "wall_divergence", K_BOOL, wall_divergence, "-", "true",
 	    "keep the div u* source term in the PPE rows of W1 wall particles", ANY),
+	KEY("mps", "divergence", K_WORD, divergence, "-", "plain",
+	    "divergence operator: plain (paper eq. 7) or corrected (corrective matrix, exact for "
+	    "linear fields)", .words = divergence_words),
+	KEY("mps", "shift_coefficient", K_REAL, shift_coefficient, "-", "0",
+	    "particle shifting A: dr = -A dx U dt grad C over fluid and walls; 0 = off", CC(0, 20)),
+	KEY("mps", "shift_max_over_dx", K_REAL, shift_max_over_dx, "-", "0.1",
+	    "largest shift of a particle in one step / dx", OC(0, 0.5)),
 
 	KEY("solver", "ppe_solver", K_WORD, ppe_solver, "-", "cg_ic0",
 	    "PPE solver: CG with Jacobi, IC(0) or aggregation-AMG preconditioner, or CHOLMOD (direct)",

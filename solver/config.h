@@ -26,11 +26,12 @@ enum mps_ppe_solver {
 	MPS_PPE_CG_AMG = 3,
 };
 enum mps_outlet_velocity { MPS_OUTLET_FROZEN = 0, MPS_OUTLET_FULL = 1 };
+enum mps_divergence { MPS_DIV_PLAIN = 0, MPS_DIV_CORRECTED = 1 };
 enum mps_noslip { MPS_NOSLIP_MIRROR = 0, MPS_NOSLIP_ZERO = 1 };
 enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
 
-#define MPS_CONFIG_NKEYS 56    /* keys in the table (config.c checks it) */
-#define MPS_CONFIG_MAX_KEYS 64 /* capacity of struct config's origin[] (the table has 44) */
+#define MPS_CONFIG_NKEYS 59    /* keys in the table (config.c checks it) */
+#define MPS_CONFIG_MAX_KEYS 64 /* capacity of struct config's origin[] (above the table size) */
 
 struct config {
 	/* [case] */
@@ -85,6 +86,9 @@ struct config {
 	double p_out;              /* Pa, outlet pressure, default 0 */
 	enum mps_outlet_velocity outlet_velocity; /* frozen | full, default frozen */
 	int wall_divergence;       /* bool: div u* term in W1 rows, default true */
+	enum mps_divergence divergence; /* plain | corrected, default plain */
+	double shift_coefficient;  /* Fickian shifting A: D = A dx U dt; 0 = off */
+	double shift_max_over_dx;  /* cap of one step's shift / dx, default 0.1 */
 
 	/* [solver] */
 	enum mps_ppe_solver ppe_solver; /* cg_jacobi | cg_ic0 | cholmod, default cg_ic0 */

@@ -596,6 +596,55 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 	return st;
 }
 
+/* The time-mean flow on the line y = centre_y (the paper's Fig 13 and the recirculation
+ * length): linear interpolation between the two grid rows around it, per column. */
+static enum mps_status write_centreline(const struct means *m, const struct sim *s,
+					const char *path)
+{
+	const struct config *c = &s->cfg;
+	const double fy = (c->centre_y - m->y0) / m->h;
+	if (m->ny < 2 || fy < 0.0 || fy > (double)(m->ny - 1))
+		return io_write_text_atomic(path, "# centre_y lies outside the probe grid\n",
+					    strlen("# centre_y lies outside the probe grid\n"));
+	size_t j0 = (size_t)floor(fy);
+	if (j0 >= m->ny - 1)
+		j0 = m->ny - 2;
+	const double a = fy - (double)j0;
+	const size_t row = 160, head = 1024, cap = head + m->nx * row;
+	char *text = malloc(cap);
+	if (!text) {
+		fprintf(stderr, "%s: out of memory\n", path);
+		return MPS_ERR_SYSTEM;
+	}
+	int k = snprintf(text, head,
+			 "# time-mean flow on y = centre_y = %.12g m (grid rows %zu and %zu, weights "
+			 "%.6g and %.6g); x_over_d = (x - centre_x)/D, rear face at 0.5; U = %.12g m/s; "
+			 "window t = %.12g .. %.12g s; NaN where a probe has no samples\n"
+			 "x_m,x_over_d,u_mean_over_u,v_mean_over_u,p_mean_pa,samples\n",
+			 c->centre_y, j0, j0 + 1, 1.0 - a, a, c->u, m->hdr->t_first, m->hdr->t_last);
+	size_t len = k > 0 ? (size_t)k : 0;
+	for (size_t i = 0; i < m->nx; i++) {
+		double f[3];
+		for (int q = 0; q < 3; q++)
+			f[q] = (1.0 - a) * means_value_at(m, (enum means_field)q, i, j0) +
+			       a * means_value_at(m, (enum means_field)q, i, j0 + 1);
+		int64_t n0 = means_samples_at(m, i, j0), n1 = means_samples_at(m, i, j0 + 1);
+		const double x = m->x0 + (double)i * m->h;
+		k = snprintf(text + len, cap - len, "%.17g,%.17g,%.17g,%.17g,%.17g,%lld\n", x,
+			     (x - c->centre_x) / c->d, f[MEANS_U] / c->u, f[MEANS_V] / c->u,
+			     f[MEANS_P], (long long)(n0 < n1 ? n0 : n1));
+		if (k < 0 || (size_t)k >= cap - len) {
+			free(text);
+			fprintf(stderr, "%s: row %zu too long\n", path, i);
+			return MPS_ERR_SYSTEM;
+		}
+		len += (size_t)k;
+	}
+	enum mps_status st = io_write_text_atomic(path, text, len);
+	free(text);
+	return st;
+}
+
 enum mps_status means_write(const struct means *m, const struct sim *s, const char *dir)
 {
 	size_t len = strlen(dir);
@@ -610,6 +659,10 @@ enum mps_status means_write(const struct means *m, const struct sim *s, const ch
 	if (st == MPS_OK) {
 		memcpy(path + len, "/surface_pressure.csv", sizeof "/surface_pressure.csv");
 		st = write_surface(m, s, path);
+	}
+	if (st == MPS_OK && s->cfg.body != MPS_BODY_NONE) {
+		memcpy(path + len, "/centreline.csv", sizeof "/centreline.csv");
+		st = write_centreline(m, s, path);
 	}
 	if (st == MPS_OK && m->hdr->dropped > 0)
 		fprintf(stderr, "%s: means: %lld probe samples dropped (more than %zu particles "

@@ -27,13 +27,14 @@ void op_number_density(const struct particles *p, const struct neighbours *nb, d
 }
 
 void op_divergence(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		   struct op_sel s, const double *u, const double *v, double *div)
+		   struct op_sel s, int corrected, const double *u, const double *v, double *div)
 {
 	const double c = 2.0 / n0;
 	FOR_SELECTED(p, s)
 	{
 		const uint32_t *li = neighbours_of(nb, i);
-		double sum = 0.0;
+		/* S_ab = sum u_ij,a r_ij,b W / r^2, M_ab = sum r_ij,a r_ij,b W / r^2 */
+		double sxx = 0.0, sxy = 0.0, syx = 0.0, syy = 0.0, mxx = 0.0, mxy = 0.0, myy = 0.0;
 		for (uint32_t k = 0; k < nb->count[i]; k++) {
 			uint32_t j = li[k];
 			if (!(MPS_MASK(p->type[j]) & s.over))
@@ -51,14 +52,29 @@ void op_divergence(const struct particles *p, const struct neighbours *nb, doubl
 				if (p->type[i] != MPS_FLUID && p->type[j] != MPS_FLUID &&
 				    p->wall[i] == MPS_WALL_SIDE)
 					w = i;
-				if (p->nx[w] != 0.0 || p->ny[w] != 0.0) { /* body corners have none */
+				/* corrected: the body's velocities (zero on W1, the no-slip mirror
+				 * inside) extend the fluid's linearly, so the pair counts whole */
+				int whole = corrected && p->wall[w] == MPS_WALL_BODY;
+				if (!whole && (p->nx[w] != 0.0 || p->ny[w] != 0.0)) {
 					double un = uij * p->nx[w] + vij * p->ny[w];
 					uij = un * p->nx[w], vij = un * p->ny[w];
 				}
 			}
-			sum += (dx * uij + dy * vij) / r2 * kernel_w(r, re);
+			double w = kernel_w(r, re) / r2;
+			sxx += w * uij * dx, sxy += w * uij * dy;
+			syx += w * vij * dx, syy += w * vij * dy;
+			mxx += w * dx * dx, mxy += w * dx * dy, myy += w * dy * dy;
 		}
-		div[i] = c * sum;
+		double plain = c * (sxx + syy);
+		/* corrected: tr(M^-1 S), exact for a linear field; the plain sum where the
+		 * stencil is too one-sided to invert (det of c M below 1/4, 1 on a lattice) */
+		double det = c * c * (mxx * myy - mxy * mxy);
+		if (corrected && det > 0.25) {
+			double ixx = c * myy / det, iyy = c * mxx / det, ixy = -c * mxy / det;
+			div[i] = c * (ixx * sxx + ixy * (sxy + syx) + iyy * syy);
+		} else {
+			div[i] = plain;
+		}
 	}
 }
 

@@ -12,6 +12,8 @@
  *                    wall's; a wall particle without a normal (body corners) counts all of it.
  *                    The tangential part r_t u_t is zero on a symmetric stencil and left only
  *                    by the phase of fluid sliding over the wall lattice (docs/validation.md).
+ *                    Corrected form: C_i = M_i^-1, M_i = d/n0 sum_j r_ij r_ij^T/|r_ij|^2 W,
+ *                    <div u> = d/n0 sum_j u_ij . C_i r_ij/|r_ij|^2 W (design note 6.2).
  *   Laplacian        <lap f>  = 2d/(lambda n0) sum_j W (f_j - f_i)             (eq. 8) */
 #ifndef MPS_OPERATORS_H
 #define MPS_OPERATORS_H
@@ -32,8 +34,10 @@ struct op_sel {
 
 void op_number_density(const struct particles *p, const struct neighbours *nb, double re,
 		       struct op_sel s, double *n);
+/* corrected != 0: the corrective-matrix form tr(M_i^-1 S_i) (exact for linear fields on
+ * any stencil that M_i can invert), and body-wall pairs count whole. */
 void op_divergence(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		   struct op_sel s, const double *u, const double *v, double *div);
+		   struct op_sel s, int corrected, const double *u, const double *v, double *div);
 /* minimum != 0: the minimum-pressure form. */
 void op_gradient(const struct particles *p, const struct neighbours *nb, double re, double n0,
 		 struct op_sel s, const double *f, int minimum, double *gx, double *gy);

@@ -143,6 +143,7 @@ size_t sim_memory_bytes(const struct sim *s)
 static void predict(struct sim *s, double U)
 {
 	struct particles *p = s->p;
+	const int corrected = s->cfg.divergence == MPS_DIV_CORRECTED;
 	const int noslip_side = s->cfg.y_boundary == MPS_Y_NOSLIP;
 	const int frozen = s->cfg.outlet_velocity == MPS_OUTLET_FROZEN;
 	const double re2 = s->re_l * s->re_l, c = s->cfg.nu * s->coef_lap, dt = s->dt;
@@ -151,9 +152,11 @@ static void predict(struct sim *s, double U)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID) {
 			if (p->type[i] != MPS_GHOST) {
+				/* the corrected divergence sees the body's no-slip mirror */
 				int piston = p->wall[i] == MPS_WALL_PISTON;
-				s->us[i] = piston ? U : 0.0;
-				s->vs[i] = 0.0;
+				int body = p->wall[i] == MPS_WALL_BODY && corrected;
+				s->us[i] = piston ? U : body ? s->uw[i] : 0.0;
+				s->vs[i] = body ? s->vw[i] : 0.0;
 			}
 			continue;
 		}
@@ -290,6 +293,76 @@ static void correct(struct sim *s)
 }
 
 /* Step 13: diagnostics and the failure checks. */
+/* Step 11: Fickian particle shifting (design note section 6.1, Lind et al. 2012). The
+ * concentration gradient counts fluid and wall particles alike, so walls repel:
+ *     grad C_i = d/n0_g sum_j (r_j - r_i) W(r_ij; re_g) / |r_ij|^2,
+ *     dr_i     = -A dx U dt grad C_i,  |dr_i| <= shift_max dx,
+ * and the velocity follows by a first-order Taylor step, u_i += (grad u)_i . dr_i, with the
+ * plain gradient over fluid and no-slip wall neighbours (their mirror velocities). Zero on a
+ * perfect lattice; it moves particles from crowded into sparse places (voids at corners, a
+ * collapsing lattice row). Outlet-band particles and fluid within re_g of the piston are not
+ * shifted (design note 6.1; shifting beside the piston drove a sawtooth divergence at its
+ * W1 layer with the refill period dx/U). Gather form: dr and grad u are computed from the
+ * positions before any particle moves. */
+static void shift(struct sim *s)
+{
+	struct particles *p = s->p;
+	const double A = s->cfg.shift_coefficient;
+	if (A <= 0.0)
+		return;
+	const double dx = s->geo.dx, re = s->re_g, re2 = re * re;
+	const double D = A * dx * s->cfg.u * s->dt, cap = s->cfg.shift_max_over_dx * dx;
+	const double c = 2.0 / s->n0_g;
+	const int noslip_side = s->cfg.y_boundary == MPS_Y_NOSLIP;
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		s->du[i] = s->dv[i] = s->gx[i] = s->gy[i] = 0.0;
+		if (p->type[i] != MPS_FLUID || p->out[i])
+			continue;
+		const uint32_t *li = neighbours_of(s->nb, i);
+		double cx = 0.0, cy = 0.0, uxx = 0.0, uxy = 0.0, vxx = 0.0, vxy = 0.0;
+		int skip = 0;
+		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
+			uint32_t j = li[k];
+			double ddx, ddy;
+			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
+			double r2 = ddx * ddx + ddy * ddy;
+			if (r2 >= re2 || r2 <= 0.0)
+				continue;
+			if (p->wall[j] == MPS_WALL_PISTON)
+				skip = 1; /* the piston's refill keeps its own lattice */
+			double w = kernel_w(sqrt(r2), re) / r2;
+			cx += w * ddx, cy += w * ddy;
+			double uj, vj;
+			if (p->type[j] == MPS_FLUID) {
+				uj = p->u[j], vj = p->v[j];
+			} else if ((p->wall[j] == MPS_WALL_SIDE && noslip_side) ||
+				   p->wall[j] == MPS_WALL_BODY) {
+				uj = s->uw[j], vj = s->vw[j];
+			} else {
+				continue;
+			}
+			uxx += w * (uj - p->u[i]) * ddx, uxy += w * (uj - p->u[i]) * ddy;
+			vxx += w * (vj - p->v[i]) * ddx, vxy += w * (vj - p->v[i]) * ddy;
+		}
+		if (skip)
+			continue;
+		double sx = -D * c * cx, sy = -D * c * cy, m = sqrt(sx * sx + sy * sy);
+		if (m > cap)
+			sx *= cap / m, sy *= cap / m;
+		s->du[i] = sx, s->dv[i] = sy;
+		s->gx[i] = c * (uxx * sx + uxy * sy);
+		s->gy[i] = c * (vxx * sx + vxy * sy);
+	}
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID || p->out[i])
+			continue;
+		p->x[i] += s->du[i], p->y[i] += s->dv[i];
+		p->u[i] += s->gx[i], p->v[i] += s->gy[i];
+	}
+}
+
 static enum mps_status check_and_measure(struct sim *s)
 {
 	struct particles *p = s->p;
@@ -399,6 +472,7 @@ enum mps_status sim_step(struct sim *s)
 	const double t_new = (double)(s->step + 1) * s->dt;
 	const double U = sim_inflow_velocity(s, t_new);
 	const struct op_sel fw = {MPS_MASK(MPS_FLUID) | MPS_MASK(MPS_WALL1), MPS_MASK_ACTIVE};
+	const int corrected = s->cfg.divergence == MPS_DIV_CORRECTED;
 	enum mps_status rc;
 	double t0 = now_s(), t1;
 	s->fail_message[0] = 0;
@@ -428,7 +502,7 @@ enum mps_status sim_step(struct sim *s)
 
 	/* Steps 3-4: number density and divergence of u* at r* */
 	op_number_density(p, s->nb, s->re_n, fw, p->n);
-	op_divergence(p, s->nb, s->re_g, s->n0_g, fw, s->us, s->vs, s->div);
+	op_divergence(p, s->nb, s->re_g, s->n0_g, fw, corrected, s->us, s->vs, s->div);
 	t1 = now_s(), d->t_density = t1 - t0, t0 = t1;
 
 	/* Steps 5-7: roles, source, assembly and solve (warm start from P^n) */
@@ -455,6 +529,7 @@ enum mps_status sim_step(struct sim *s)
 	op_gradient(p, s->nb, s->re_g, s->n0_g,
 		    (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, p->p, 1, s->gx, s->gy);
 	correct(s);
+	shift(s);
 	t1 = now_s(), d->t_correct = t1 - t0, t0 = t1;
 
 	/* Step 12: open boundaries */
@@ -476,7 +551,7 @@ enum mps_status sim_step(struct sim *s)
 		if (p->type[i] == MPS_FLUID)
 			s->us[i] = p->u[i], s->vs[i] = p->v[i];
 	op_divergence(p, s->nb, s->re_g, s->n0_g,
-		      (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, s->us, s->vs, s->div);
+		      (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, corrected, s->us, s->vs, s->div);
 	t1 = now_s(), d->t_boundary = t1 - t0;
 
 	/* Step 13 */

@@ -586,6 +586,7 @@ static void stats_reset(struct force_stats *s)
 	memset(s, 0, sizeof *s);
 	s->dt_over_d_u = s->t_start_over_d_u = s->t_end_over_d_u = none;
 	s->regime_cl_rms = s->cd_slope_per_d_u = s->cl_rms_last_10_d_u = none;
+	s->cl_rms_last_10_d_u_filtered = none;
 	s->shedding_start_over_d_u = s->stationary_start_over_d_u = none;
 	s->avg_start_over_d_u = s->avg_end_over_d_u = none;
 	s->cd_mean = s->cd_first_half = s->cd_second_half = s->cd_halves_rel_diff = none;
@@ -822,9 +823,16 @@ enum mps_status stats_analyse(const struct force_series *fs, double d_over_u,
 		goto done;
 	s->regime_cl_rms = window_rms(t, cl1, n, t_window, t_end);
 	s->regime_upcrossings = crossings_in(t, cl1, n, t_window, t_end, tc, cap);
-	s->cd_slope_per_d_u = ls_slope(t, fs->cd, n, t_window, t_end);
+	/* the slope of Cd screened like Cl_1 (cl5 is free until the shedding branch): the raw
+	 * slope would carry the particle noise */
+	double gd;
+	if ((rc = filter_or_copy(fs->cd, n, dt, screen_cut, cl5, s, &gd)) != MPS_OK)
+		goto done;
+	s->cd_slope_per_d_u = ls_slope(t, cl5, n, t_window, t_end);
 	s->steady_reached = fabs(s->cd_slope_per_d_u) < steady_slope_max;
 	s->cl_rms_last_10_d_u = window_rms(t, fs->cl, n, fmax(t[0], t_end - last_window), t_end);
+	s->cl_rms_last_10_d_u_filtered =
+		window_rms(t, cl1, n, fmax(t[0], t_end - last_window), t_end);
 
 	if (s->regime_cl_rms > regime_cl_rms_max && s->regime_upcrossings >= 2) {
 		s->regime = MPS_REGIME_SHEDDING;

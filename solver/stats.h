@@ -118,9 +118,10 @@ struct force_stats {
 	/* regime test, over the last 20 D/U (or the whole record if shorter) */
 	double regime_cl_rms;      /* rms about the mean of Cl low-passed at f D/U = 1 */
 	size_t regime_upcrossings; /* up-crossings of that signal (hysteresis 0.2 rms) */
-	double cd_slope_per_d_u;   /* least-squares dCd/d(tU/D) */
+	double cd_slope_per_d_u;   /* least-squares dCd/d(tU/D) of Cd low-passed at f D/U = 1 */
 	int steady_reached;        /* |cd_slope_per_d_u| < 1e-4 */
 	double cl_rms_last_10_d_u; /* raw Cl, about its mean, over the last 10 D/U */
+	double cl_rms_last_10_d_u_filtered; /* Cl_1 (low-passed at f D/U = 1), the same */
 
 	/* shedding onset and stationarity (shedding only) */
 	double shedding_start_over_d_u;   /* first |Cl_1 - m| > min(0.1, max_last |Cl_1 - m| / 2),

@@ -9,13 +9,15 @@
 #include "io.h"
 #include "stats.h"
 #include "summary.h"
+#include "wake.h"
 
 static const char *const stats_keys[] = {
 	"regime", "stats_flags", "stats_note", "avg_start_over_d_u", "avg_end_over_d_u",
 	"n_periods", "cd_mean", "cd_first_half", "cd_second_half", "cd_pressure_mean",
 	"cd_viscous_mean", "cl_rms", "cl_rms_filtered", "cl_filter_cutoff_f_d_over_u",
 	"st_zero_crossing", "st_welch", "shedding_start_over_d_u", "cd_slope_per_d_u",
-	"cl_rms_last_10_d_u", NULL};
+	"cl_rms_last_10_d_u", "cl_rms_last_10_d_u_filtered", "recirculation_length_over_d", "cp_mean_face_a", "cp_mean_face_b",
+	"cp_mean_face_c", "cp_mean_face_d", "cp_reference_pa", NULL};
 
 static enum mps_status write_spectrum(const char *dir, const struct stats_spectrum *sp)
 {
@@ -87,6 +89,23 @@ enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
 	summary_num(&j, "shedding_start_over_d_u", st.shedding_start_over_d_u);
 	summary_num(&j, "cd_slope_per_d_u", st.cd_slope_per_d_u);
 	summary_num(&j, "cl_rms_last_10_d_u", st.cl_rms_last_10_d_u);
+	summary_num(&j, "cl_rms_last_10_d_u_filtered", st.cl_rms_last_10_d_u_filtered);
+	struct wake_stats w;
+	if (c.body != MPS_BODY_NONE &&
+	    wake_read(dir, (c.means_x_min - c.centre_x) / c.d, 0.5 * c.rho * c.u * c.u, &w, err) ==
+		    MPS_OK) {
+		summary_num(&j, "recirculation_length_over_d", w.recirculation_over_d);
+		static const char *const face_keys[4] = {"cp_mean_face_a", "cp_mean_face_b",
+							 "cp_mean_face_c", "cp_mean_face_d"};
+		for (int k = 0; k < 4; k++)
+			summary_num(&j, face_keys[k], w.cp_face[k]);
+		summary_num(&j, "cp_reference_pa", w.p_ref);
+		if (out)
+			fprintf(out, "%s: time means: L/D %.4g; mean Cp by face A %.4g, B %.4g, C %.4g, "
+				     "D %.4g\n",
+				dir, w.recirculation_over_d, w.cp_face[0], w.cp_face[1], w.cp_face[2],
+				w.cp_face[3]);
+	}
 	if (out)
 		fprintf(out, "%s: %s; window %.4g-%.4g D/U (%zu periods): Cd %.5g (halves %.5g, %.5g; "
 			     "pressure %.5g, viscous %.5g), Cl rms %.4g (filtered %.4g), St %.5g "

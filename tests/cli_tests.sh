@@ -15,6 +15,11 @@
 #              (design note section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
 #              625 x 300 fluid); `check --keys` lists every key
 #   paraview   pvpython opens a run's particles.hdf.series (tests/pv_check_output.py)
+#   shedding   the coarse Re = 200 square sheds (tests/check_wake.py shedding): a shortened
+#              domain (16 D x 8 D, body at (5 D, 4 D), blockage 1/8), D/dx = 8, CFL 0.2,
+#              40 D/U with the standard kick at 5 D/U
+#   steady     its Re = 40 twin, the same domain, length and kick, settles (check_wake.py
+#              steady); both check the summary that `mpsflow summarize` rewrites
 set -u
 name=$1 bin=$2 src=$3 pv=${4:-}
 work=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-cli.XXXXXX")
@@ -32,7 +37,26 @@ small=(--set geometry.length=1.0 --set geometry.height=0.6 --set geometry.centre
 csv_col() { awk -F, -v c="$2" 'NR==1{for(i=1;i<=NF;i++) if($i==c) k=i; next} {v=$k} END{print v}' "$1"; }
 json_val() { sed -n "s/^  \"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p" "$1"; }
 
+# the cylinder tests' shortened domain (stated in the header above)
+short_body=(--set geometry.length=1.6 --set geometry.height=0.8 --set geometry.centre_x=0.5
+	    --set geometry.centre_y=0.4 --set geometry.d_over_dx=8 --set time.cfl=0.2
+	    --set solver.ppe_solver=cg_amg --set output.snapshot_interval=0
+	    --set output.checkpoint_interval=0 --quiet)
+
 case $name in
+shedding|steady)
+	if [ "$name" = shedding ]; then re=200 t_end=2000; else re=40 t_end=10000; fi
+	out=$work/$name
+	"$bin" run "$src/cases/square-re$re-d10.ini" "${short_body[@]}" --set time.t_end=$t_end \
+		--out "$out"
+	expect "[ $? -eq 0 ]" "Re = $re run of 40 D/U exits 0"
+	"$bin" summarize "$out"
+	expect "[ $? -eq 0 ]" "summarize exits 0"
+	expect "[ -s '$out/centreline.csv' ] && [ -s '$out/surface_pressure.csv' ]" \
+		"time-mean centreline and surface written"
+	/usr/bin/python3 "$src/tests/check_wake.py" $name "$out"
+	expect "[ $? -eq 0 ]" "check_wake.py $name"
+	;;
 channel)
 	out=$work/channel
 	"$bin" run "$case_file" "${small[@]}" --set flow.ramp_time=125 --set time.t_end=500 \

@@ -148,7 +148,8 @@ static void check_same(const char *label, const struct config *a, const struct c
 	SAME_REAL(re_n_over_dx); SAME_REAL(re_g_over_dx); SAME_REAL(re_l_over_dx);
 	SAME_REAL(gamma_mix); SAME_REAL(collision_over_dx); SAME_REAL(restitution);
 	SAME_REAL(outlet_band_over_dx); SAME_REAL(p_out); SAME_INT(outlet_velocity);
-	SAME_INT(wall_divergence);
+	SAME_INT(wall_divergence); SAME_INT(divergence); SAME_REAL(shift_coefficient);
+	SAME_REAL(shift_max_over_dx);
 	SAME_INT(ppe_solver); SAME_REAL(ppe_tol); SAME_INT(ppe_max_iter); SAME_REAL(eps_rel);
 	SAME_REAL(max_velocity_over_u); SAME_REAL(min_density_ratio); SAME_INT(ppe_fail_steps);
 	SAME_REAL(pool_margin);
@@ -244,6 +245,9 @@ static const char good_case[] =
 	"p_out = -12.5\n"
 	"outlet_velocity = full\n"
 	"wall_divergence = no\n"
+	"divergence = corrected\n"
+	"shift_coefficient = 2.5\n"
+	"shift_max_over_dx = 0.2\n"
 	"[solver]\n"
 	"ppe_solver = cholmod\n"
 	"ppe_tol = 1e-10\n"
@@ -302,6 +306,9 @@ static void test_good_case(void)
 		      same(c.outlet_band_over_dx, 5) && same(c.p_out, -12.5),
 	      "mps reals");
 	CHECK(c.outlet_velocity == MPS_OUTLET_FULL && c.wall_divergence == 0, "mps word, bool");
+	CHECK(c.divergence == MPS_DIV_CORRECTED && same(c.shift_coefficient, 2.5) &&
+		      same(c.shift_max_over_dx, 0.2),
+	      "mps divergence and shifting");
 	CHECK(c.ppe_solver == MPS_PPE_CHOLMOD && same(c.ppe_tol, 1e-10) && c.ppe_max_iter == 200 &&
 		      same(c.eps_rel, 1e-6),
 	      "solver");
@@ -360,7 +367,9 @@ static void test_defaults(void)
 		      same(c.re_l_over_dx, 3.1) && same(c.gamma_mix, 0.001) &&
 		      same(c.collision_over_dx, 0.5) && same(c.restitution, 0.2) &&
 		      close_to(c.outlet_band_over_dx, 4.1) && same(c.p_out, 0) &&
-		      c.outlet_velocity == MPS_OUTLET_FROZEN && c.wall_divergence == 1,
+		      c.outlet_velocity == MPS_OUTLET_FROZEN && c.wall_divergence == 1 &&
+		      c.divergence == MPS_DIV_PLAIN && same(c.shift_coefficient, 0) &&
+		      same(c.shift_max_over_dx, 0.1),
 	      "default mps");
 	CHECK(c.ppe_solver == MPS_PPE_CG_IC0 && same(c.ppe_tol, 1e-8) && c.ppe_max_iter == 5000 &&
 		      same(c.eps_rel, 0),

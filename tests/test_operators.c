@@ -21,6 +21,8 @@
  * perturbation amplitude.
  * Oracle: on a perturbed lattice, every operator at every particle equals a direct O(N^2)
  * evaluation of the formula of operators.h written here, 1e-12 relative.
+ * Corrected divergence: exact (1e-10) for the linear field on perturbed lattices, interior
+ * and one-sided edges, where the plain form is visibly off.
  * Selection masks: excluding a row of MPS_DUMMY particles from `over` lowers n_i by exactly
  * the weights of that row (a direct sum written here), and `at` leaves other slots untouched. */
 #include <math.h>
@@ -135,7 +137,7 @@ static struct errors measure(const struct particles *p, const struct neighbours 
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.grad_min = fmax(e.grad_min, hypot(gx[k] - fb, gy[k] - fc) / gnorm);
-	op_divergence(p, nb, re, n0, all, u, v, out);
+	op_divergence(p, nb, re, n0, all, 0, u, v, out);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.div = fmax(e.div, fabs(out[k] - div_exact) / fabs(div_exact));
@@ -252,7 +254,7 @@ static void check_oracle(struct particles *p)
 	op_number_density(p, nb, re, all, n);
 	op_gradient(p, nb, re, n0, all, f, 0, gx, gy);
 	op_gradient(p, nb, re, n0, all, f, 1, gmx, gmy);
-	op_divergence(p, nb, re, n0, all, u, v, div);
+	op_divergence(p, nb, re, n0, all, 0, u, v, div);
 	op_laplacian(p, nb, re, n0, lambda, all, q, lap);
 	double e[5] = {0, 0, 0, 0, 0};
 	for (size_t i = 0; i < p->count; i++) {
@@ -337,6 +339,51 @@ static void check_masks(struct particles *p)
 	neighbours_destroy(&nb);
 }
 
+/* The corrected divergence (corrective matrix, design note 6.2) is exact for a linear field
+ * on any stencil it can invert: on the +/-0.1 l0 and +/-0.3 l0 perturbed lattices, at every
+ * interior particle, and (at 0.1 l0) at edge particles whose stencil is one-sided (a half
+ * neighbourhood: the moment matrix is still invertible there; at 0.3 l0 some of them fall
+ * below the determinant 1/4 and take the plain form, by design). Tolerance 1e-10 of a1 + a4 (round-off of
+ * the differences, as above). The plain form misses it by far more (> 1e-3 at 0.1 l0), so
+ * the check is not met by construction. */
+static void check_corrected(struct particles *p)
+{
+	static double f[NP], u[NP], v[NP], q[NP], div[NP], plain[NP];
+	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
+	const double re = 2.1 * l0, amps[2] = {0.1, 0.3};
+	double n0, lambda;
+	kernel_lattice_constants(re, l0, 0, &n0, &lambda);
+	for (int a = 0; a < 2; a++) {
+		make_lattice(p, amps[a], 4242);
+		struct neighbours *nb = make_neighbours(p);
+		fill_fields(p, f, u, v, q);
+		op_divergence(p, nb, re, n0, all, 1, u, v, div);
+		op_divergence(p, nb, re, n0, all, 0, u, v, plain);
+		double e = 0.0, ep = 0.0, eedge = 0.0;
+		for (size_t i = 0; i < p->count; i++) {
+			int col = (int)(i % SIDE), row = (int)(i / SIDE);
+			int inner = col >= margin_of(re) && col < SIDE - margin_of(re) &&
+				    row >= margin_of(re) && row < SIDE - margin_of(re);
+			double err = fabs(div[i] - (a1 + a4)) / fabs(a1 + a4);
+			if (inner) {
+				e = fmax(e, err);
+				ep = fmax(ep, fabs(plain[i] - (a1 + a4)) / fabs(a1 + a4));
+			} else if ((col == 0 || col == SIDE - 1) && row > 3 && row < SIDE - 4) {
+				eedge = fmax(eedge, err); /* one-sided in x */
+			}
+		}
+		printf("corrected divergence, perturbed +/-%.1f l0: interior %.1e (plain %.1e), "
+		       "one-sided edge %.1e\n", amps[a], e, ep, eedge);
+		CHECK(e < 1e-10, "corrected divergence, +/-%.1f l0: interior error %.3g", amps[a], e);
+		if (a == 0) /* at 0.3 l0 some edge stencils fall below det 1/4: the plain fallback */
+			CHECK(eedge < 1e-10, "corrected divergence, +/-%.1f l0: edge error %.3g",
+			      amps[a], eedge);
+		CHECK(ep > 1e-3, "plain divergence, +/-%.1f l0: error %.3g should be visible",
+		      amps[a], ep);
+		neighbours_destroy(&nb);
+	}
+}
+
 int main(void)
 {
 	struct particles *p = NULL;
@@ -345,6 +392,7 @@ int main(void)
 	check_lattice(p);
 	check_perturbed(p);
 	check_oracle(p);
+	check_corrected(p);
 	check_masks(p);
 	particles_destroy(&p);
 	return unit_report();
