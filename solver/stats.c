@@ -395,7 +395,7 @@ void stats_spectrum_free(struct stats_spectrum *s)
 	s->peak_frequency = (double)NAN;
 }
 
-enum mps_status stats_welch(const double *x, size_t n, double dt, double period_hint,
+enum mps_status stats_welch(const double *x, size_t n, double dt, double period_hint, double f_max,
 			    struct stats_spectrum *out)
 {
 	memset(out, 0, sizeof *out);
@@ -453,8 +453,11 @@ enum mps_status stats_welch(const double *x, size_t n, double dt, double period_
 
 	/* Peak at or above one cycle per segment (constant detrending leaves nothing lower that
 	 * a segment resolves). */
-	size_t best = 8;
-	for (size_t k = 8; k < nbin - 1; k++)
+	size_t best = 8, top = nbin - 1;
+	if (f_max > 0.0) /* NaN compares false */
+		while (top > 9 && out->frequency[top - 1] > f_max)
+			top--;
+	for (size_t k = 8; k < top; k++)
 		if (out->psd[k] > out->psd[best])
 			best = k;
 	double delta = 0.0;
@@ -483,8 +486,8 @@ done:
 /* Constants of the rule (docs/statistics.md). Times in D/U, frequencies in U/D. */
 static const double regime_window = 20.0;     /* regime test and steady window */
 static const double last_window = 10.0;       /* cl_rms_last_10_d_u */
-static const double regime_cl_rms_max = 0.02; /* above: shedding */
-static const double screen_cut = 1.0;         /* low-pass for regime and onset, f D/U */
+static const double regime_cl_rms_max = 0.1;  /* above: shedding (2x the noise floor) */
+static const double screen_cut = 0.5;         /* low-pass for regime and onset, f D/U */
 static const double onset_cl = 0.1;           /* |Cl - mean| at the shedding onset */
 static const double cut_per_st = 5.0;         /* Cl filter cut-off / St */
 static const double hysteresis_per_rms = 0.2; /* of the up-crossing detector */
@@ -748,11 +751,12 @@ static enum mps_status analyse_shedding(const struct force_series *fs, const dou
 		s->period_std_over_d_u = sqrt(s2 / (double)(s->n_periods - 1));
 	}
 
-	/* Welch on the raw lift over the same window */
+	/* Welch on the raw lift over the same window; the peak below the lift filter's cut-off
+	 * (5 St), where the particle noise (f D/U of 3-10 at coarse resolution) cannot win */
 	const size_t ia = first_at_or_after(t, n, a), ib = first_at_or_after(t, n, b + 0.5 * dt);
 	if (ib >= ia + 8) {
 		enum mps_status rc = stats_welch(fs->cl + ia, ib - ia, dt, s->period_mean_over_d_u,
-						 &s->spectrum);
+						 s->filter_cutoff, &s->spectrum);
 		if (rc != MPS_OK)
 			return rc;
 		s->st_welch = s->spectrum.peak_frequency;

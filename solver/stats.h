@@ -80,9 +80,10 @@ struct stats_spectrum {
  * record holds at least 16 periods of period_hint, else 4, else the whole record (period_hint
  * <= 0 or NaN: the whole record), 50 % overlap, mean removed per segment, zero-padded to
  * 8 nperseg, 'density' scaling, mean over segments (scipy.signal.welch semantics). The peak
- * is the largest bin at or above one cycle per segment, refined by a parabola through the
- * log-PSD of it and its two neighbours. FFTW plan made and destroyed in the call. */
-enum mps_status stats_welch(const double *x, size_t n, double dt, double period_hint,
+ * is the largest bin at or above one cycle per segment and at or below f_max (f_max <= 0 or
+ * NaN: no upper limit), refined by a parabola through the log-PSD of it and its two
+ * neighbours. FFTW plan made and destroyed in the call. */
+enum mps_status stats_welch(const double *x, size_t n, double dt, double period_hint, double f_max,
 			    struct stats_spectrum *out) MPS_MUST_CHECK;
 void stats_spectrum_free(struct stats_spectrum *s);
 

@@ -17,7 +17,7 @@
 #   paraview   pvpython opens a run's particles.hdf.series (tests/pv_check_output.py)
 #   shedding   the coarse Re = 200 square sheds (tests/check_wake.py shedding): a shortened
 #              domain (16 D x 8 D, body at (5 D, 4 D), blockage 1/8), D/dx = 8, CFL 0.2,
-#              40 D/U with the standard kick at 5 D/U
+#              60 D/U with the standard kick at 5 D/U
 #   steady     its Re = 40 twin, the same domain, length and kick, settles (check_wake.py
 #              steady); both check the summary that `mpsflow summarize` rewrites
 set -u
@@ -45,11 +45,11 @@ short_body=(--set geometry.length=1.6 --set geometry.height=0.8 --set geometry.c
 
 case $name in
 shedding|steady)
-	if [ "$name" = shedding ]; then re=200 t_end=2000; else re=40 t_end=10000; fi
+	if [ "$name" = shedding ]; then re=200 t_end=3000; else re=40 t_end=15000; fi
 	out=$work/$name
 	"$bin" run "$src/cases/square-re$re-d10.ini" "${short_body[@]}" --set time.t_end=$t_end \
 		--out "$out"
-	expect "[ $? -eq 0 ]" "Re = $re run of 40 D/U exits 0"
+	expect "[ $? -eq 0 ]" "Re = $re run of 60 D/U exits 0"
 	"$bin" summarize "$out"
 	expect "[ $? -eq 0 ]" "summarize exits 0"
 	expect "[ -s '$out/centreline.csv' ] && [ -s '$out/surface_pressure.csv' ]" \

@@ -165,7 +165,7 @@ static void test_crossings_and_welch(void)
 	/* 12 periods: 4 periods per segment, image leak <= 3.8e-4 */
 	struct stats_spectrum sp;
 	const size_t n12 = (size_t)(12.0 / st0 / dt0) + 1;
-	CHECK(stats_welch(s, n12, dt0, 1.0 / st0, &sp) == MPS_OK, "welch");
+	CHECK(stats_welch(s, n12, dt0, 1.0 / st0, (double)NAN, &sp) == MPS_OK, "welch");
 	CHECK(sp.nperseg == (size_t)ceil(4.0 / st0 / dt0) && sp.nfft == 8 * sp.nperseg &&
 		      sp.n_segments == 4 && sp.n == sp.nfft / 2 + 1,
 	      "segments: %zu x %zu, nfft %zu", sp.n_segments, sp.nperseg, sp.nfft);
@@ -178,6 +178,19 @@ static void test_crossings_and_welch(void)
 	printf("Welch, 12 periods (4 per segment): St error %.2g, sum psd df / variance - 1 = "
 	       "%.2g\n",
 	       rel(sp.peak_frequency, st0), var / (0.5 * amp * amp) - 1.0);
+	stats_spectrum_free(&sp);
+
+	/* f_max: a tone 4x stronger at 30 St (the particle noise's place) wins without the
+	 * limit and loses with f_max = 5 St */
+	for (size_t i = 0; i < n12; i++)
+		s[i] += 4.0 * amp * sin(2.0 * pi * 30.0 * st0 * tt[i]);
+	CHECK(stats_welch(s, n12, dt0, 1.0 / st0, (double)NAN, &sp) == MPS_OK, "welch, tone");
+	CHECK(rel(sp.peak_frequency, 30.0 * st0) < 1e-3, "no f_max: peak %.4g at the tone",
+	      sp.peak_frequency);
+	stats_spectrum_free(&sp);
+	CHECK(stats_welch(s, n12, dt0, 1.0 / st0, 5.0 * st0, &sp) == MPS_OK, "welch, f_max");
+	CHECK(rel(sp.peak_frequency, st0) < 5e-4, "f_max = 5 St: peak %.4g at St",
+	      sp.peak_frequency);
 	stats_spectrum_free(&sp);
 	free(tt);
 	free(s);
