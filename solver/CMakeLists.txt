@@ -25,6 +25,7 @@ add_library(mpsflow_core STATIC
   means.c
   io_series.c
   summary.c
+  bench.c
   run.c
   stats.c
   summarize.c

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench.h"
 #include "config.h"
 #include "run.h"
 #include "summarize.h"
@@ -16,6 +17,8 @@ static const char USAGE[] =
 	"       mpsflow check CASE [--set SECTION.KEY=VALUE]...\n"
 	"       mpsflow check --keys [--markdown]\n"
 	"       mpsflow summarize DIR\n"
+	"       mpsflow bench CASE [--set SECTION.KEY=VALUE]... [--restart CHECKPOINT]\n"
+	"                          [--steps N] [--warmup M]\n"
 	"       mpsflow --help | --version\n"
 	"\n"
 	"run     advance the case; outputs in DIR (default runs/NAME, or the checkpoint's\n"
@@ -25,6 +28,10 @@ static const char USAGE[] =
 	"        time step, step count and planned outputs; --keys prints every case key\n"
 	"summarize   recompute the force statistics of a run (also one done in pieces)\n"
 	"        from DIR/forces.csv and rewrite DIR/summary.json and DIR/lift_spectrum.csv\n"
+	"bench   time the step phase by phase: M untimed steps (default 5), then N timed\n"
+	"        (default 50), from rest or from CHECKPOINT (a developed wake); writes no\n"
+	"        files; prints the phase table, rates, PPE iterations, memory, and last one\n"
+	"        JSON line (docs/benchmarks.md)\n"
 	"--steps N   stop after N steps (a checkpoint is written at the end)\n"
 	"--restart F continue from checkpoint F, bit for bit as the uninterrupted run\n"
 	"--quiet     no progress lines\n"
@@ -57,7 +64,8 @@ int main(int argc, char **argv)
 		return mps_exit_code(summarize_run(argv[2], stdout, stderr));
 	}
 	int is_run = !strcmp(cmd, "run"), is_check = !strcmp(cmd, "check");
-	if (!is_run && !is_check)
+	int is_bench = !strcmp(cmd, "bench");
+	if (!is_run && !is_check && !is_bench)
 		return usage_error("unknown command", cmd);
 	if (is_check && argc == 3 && !strcmp(argv[2], "--keys")) {
 		config_print_keys(stdout);
@@ -69,11 +77,23 @@ int main(int argc, char **argv)
 	}
 	const char *case_path = NULL;
 	struct run_options o = {.max_steps = -1};
+	struct bench_options bo = {.steps = 50, .warmup = 5};
 	const char *sets[256];
 	int nset = 0;
 	for (int a = 2; a < argc; a++) {
 		const char *s = argv[a];
 		int more = a + 1 < argc;
+		if (is_bench && more && (!strcmp(s, "--steps") || !strcmp(s, "--warmup"))) {
+			int steps = !strcmp(s, "--steps");
+			char *end;
+			long v = strtol(argv[++a], &end, 10);
+			if (*end || !argv[a][0] || v < (steps ? 1 : 0))
+				return usage_error(steps ? "--steps needs a positive integer"
+							 : "--warmup needs a non-negative integer",
+						   argv[a]);
+			*(steps ? &bo.steps : &bo.warmup) = v;
+			continue;
+		}
 		if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
 			fputs(USAGE, stdout);
 			return 0;
@@ -83,7 +103,7 @@ int main(int argc, char **argv)
 			sets[nset++] = argv[++a];
 		} else if (!strcmp(s, "--out") && more && is_run) {
 			o.out_dir = argv[++a];
-		} else if (!strcmp(s, "--restart") && more && is_run) {
+		} else if (!strcmp(s, "--restart") && more && (is_run || is_bench)) {
 			o.restart = argv[++a];
 		} else if (!strcmp(s, "--steps") && more && is_run) {
 			char *end;
@@ -115,6 +135,10 @@ int main(int argc, char **argv)
 
 	if (is_check)
 		return mps_exit_code(run_check(&cfg, stdout, stderr));
+	if (is_bench) {
+		bo.restart = o.restart;
+		return mps_exit_code(bench_case(&cfg, &bo, stdout, stderr));
+	}
 
 	char command[4096];
 	size_t len = 0;
