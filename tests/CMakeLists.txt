@@ -20,6 +20,10 @@ foreach(t channel restart signal bad_input blowup check)
                    ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli_${t} PROPERTIES LABELS integration)
 endforeach()
+# `mpsflow bench`: the report's structure and arithmetic on a tiny case, never its timings.
+add_test(NAME cli_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_test.sh
+                                $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli_bench PROPERTIES LABELS integration)
 
 # ParaView opens a run's output (needs pvpython from Debian's paraview package).
 find_program(PVPYTHON pvpython)
