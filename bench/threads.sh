@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# threads.sh - `mpsflow bench` at 1 and 2 OpenMP threads (OMP_NUM_THREADS), back to back in
+# one session, appended as one markdown table (phases and speed-up) to docs/benchmarks.md.
+#
+# usage: nice -n 10 bench/threads.sh [D_OVER_DX]      (default 10)
+#   THREADS   thread counts (default "1 2"); the first is the reference of the speed-up
+#   SOLVER    PPE solver (default: the case's); STEPS, WARMUP (default 50 and 5)
+#   plus MPSFLOW, MPSFLOW_BENCH_DIR, OUT_MD (bench/lib.sh)
+# The case is cases/square-re200-d10.ini at geometry.d_over_dx = D_OVER_DX, from the wake
+# checkpoint of bench/make-wake-checkpoint.sh where one exists, else from rest.
+# How long: 2 x 55 steps: about 10-20 s at D/dx = 10, a few minutes at 25.
+set -euo pipefail
+. "$(dirname "$0")/lib.sh"
+case_file=$root/cases/square-re200-d10.ini
+n=${1:-10}
+THREADS=${THREADS:-1 2} STEPS=${STEPS:-50} WARMUP=${WARMUP:-5}
+sets=(--set geometry.d_over_dx="$n")
+[ -n "${SOLVER:-}" ] && sets+=(--set solver.ppe_solver="$SOLVER")
+wake=$(wake_dir "$case_file" "$n")
+restart=()
+[ -s "$wake/checkpoint.bin" ] && restart=(--restart "$wake/checkpoint.bin")
+log=$(mktemp "${TMPDIR:-/tmp}/mpsflow-threads.XXXXXX")
+trap 'rm -f "$log"' EXIT
+
+rows="" ref=""
+for t in $THREADS; do
+	echo "D/dx = $n, $t thread(s), ${restart[1]:-from rest}" >&2
+	OMP_NUM_THREADS=$t "$MPSFLOW" bench "$case_file" "${sets[@]}" "${restart[@]}" \
+		--steps "$STEPS" --warmup "$WARMUP" >"$log"
+	json=$(tail -n 1 "$log")
+	[ -z "$ref" ] && ref=$(printf '%s' "$json" | json_get s_per_step)
+	bin_commit=$(printf '%s' "$json" | json_get commit)
+	rows+=$(printf '%s' "$json" | /usr/bin/python3 -c '
+import json, sys
+j = json.loads(sys.stdin.read())
+ref = float(sys.argv[1])
+ph = ["neighbours", "predict", "collision", "density", "assemble", "solve", "correct", "boundary", "other"]
+print("| %d | %.4g | %.2f | %s | %.1f |" % (j["threads"], j["s_per_step"], ref / j["s_per_step"],
+      " | ".join("%.3g" % j["t_%s_s" % p] for p in ph), j["ppe_iterations_mean"]))' "$ref")$'\n'
+	head=$(printf '%s' "$json" | /usr/bin/python3 -c '
+import json, sys
+j = json.loads(sys.stdin.read())
+t = j["t_start_over_d_u"]
+start = "from rest (not a developed wake)" if j["start"] == "rest" else \
+    "from a checkpoint at t = %.1f D/U%s" % (t, "" if t >= 60 else " (not developed)")
+print("D/dx = %g, %d fluid particles, PPE %s, %s" % (j["d_over_dx"], j["particles"], j["ppe_solver"], start))')
+done
+
+{
+	echo
+	echo "## Threads ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $(checkout), binary ${bin_commit:-?})"
+	echo "Machine: $(machine). $head; $STEPS timed steps after $WARMUP warm-up."
+	echo "Command: \`THREADS=\"$THREADS\" STEPS=$STEPS WARMUP=$WARMUP${SOLVER:+ SOLVER=$SOLVER} bench/threads.sh $n\`."
+	echo "Columns after the speed-up: seconds per step of each phase."
+	echo
+	echo "| threads | s/step | speed-up | neighbours | predict | collision | density+div | PPE assembly | PPE solve | correct | boundary | other | PPE it |"
+	echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+	printf '%s' "$rows"
+} >>"$OUT_MD"
+echo "appended to $OUT_MD" >&2
