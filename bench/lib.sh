@@ -12,10 +12,12 @@ OUT_MD=${OUT_MD:-$root/docs/benchmarks.md}
 # wake_dir CASE D_OVER_DX: the folder make-wake-checkpoint.sh uses by default
 wake_dir() { echo "$BENCH_DIR/wake-$(basename "$1" .ini)-dx$2"; }
 
-# machine: CPU model and core count (GNU nproc would count OMP_NUM_THREADS: left out)
+# machine: CPU model, core count (GNU nproc would count OMP_NUM_THREADS: left out) and the
+# 1-minute load average when called (the machines are shared: a load above nproc means the
+# timings are inflated)
 machine() {
-	printf '%s, nproc %s' "$(lscpu | sed -n 's/^Model name: *//p' | head -n 1)" \
-		"$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)"
+	printf '%s, nproc %s, load average %s' "$(lscpu | sed -n 's/^Model name: *//p' | head -n 1)" \
+		"$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)" "$(cut -d ' ' -f 1 /proc/loadavg)"
 }
 
 checkout() { git -C "$root" describe --always --dirty --abbrev=12 2>/dev/null || echo unknown; }
