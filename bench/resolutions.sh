@@ -22,7 +22,7 @@ case_file=$root/cases/square-re200-d10.ini
 RESOLUTIONS=${RESOLUTIONS:-10 15 20 25}
 SOLVERS=${SOLVERS:-cg_jacobi cg_ic0 cg_amg cholmod}
 STEPS=${STEPS:-50} WARMUP=${WARMUP:-5} BENCH_TIMEOUT=${BENCH_TIMEOUT:-1200}
-mach=$(machine) # before the benches load the machine
+mach=$(machine) rev=$(checkout) # before the benches load the machine and the record changes
 log=$(mktemp "${TMPDIR:-/tmp}/mpsflow-resolutions.XXXXXX")
 trap 'rm -f "$log"' EXIT
 
@@ -63,7 +63,7 @@ done
 
 {
 	echo
-	echo "## Resolutions and PPE solvers ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $(checkout), binary ${bin_commit:-?})"
+	echo "## Resolutions and PPE solvers ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev, binary ${bin_commit:-?})"
 	echo "Machine: $mach; ${threads:-?} thread(s) (OMP_NUM_THREADS); $STEPS timed steps after"
 	echo "$WARMUP warm-up; dt is the case's (CFL-chosen, so it scales with dx)."
 	echo "Command: \`RESOLUTIONS=\"$RESOLUTIONS\" SOLVERS=\"$SOLVERS\" STEPS=$STEPS WARMUP=$WARMUP bench/resolutions.sh\`"

@@ -19,7 +19,7 @@ sets=(--set geometry.d_over_dx="$n")
 wake=$(wake_dir "$case_file" "$n")
 restart=()
 [ -s "$wake/checkpoint.bin" ] && restart=(--restart "$wake/checkpoint.bin")
-mach=$(machine) # before the benches load the machine
+mach=$(machine) rev=$(checkout) # before the benches load the machine and the record changes
 log=$(mktemp "${TMPDIR:-/tmp}/mpsflow-threads.XXXXXX")
 trap 'rm -f "$log"' EXIT
 
@@ -49,7 +49,7 @@ done
 
 {
 	echo
-	echo "## Threads ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $(checkout), binary ${bin_commit:-?})"
+	echo "## Threads ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev, binary ${bin_commit:-?})"
 	echo "Machine: $mach. $head; $STEPS timed steps after $WARMUP warm-up."
 	echo "Command: \`THREADS=\"$THREADS\" STEPS=$STEPS WARMUP=$WARMUP${SOLVER:+ SOLVER=$SOLVER} bench/threads.sh $n\`."
 	echo "Columns after the speed-up: seconds per step of each phase."
