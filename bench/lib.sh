@@ -14,10 +14,13 @@ wake_dir() { echo "$BENCH_DIR/wake-$(basename "$1" .ini)-dx$2"; }
 
 # machine: CPU model, core count (GNU nproc would count OMP_NUM_THREADS: left out) and the
 # 1-minute load average when called (the machines are shared: a load above nproc means the
-# timings are inflated)
+# timings are inflated), and OMP_WAIT_POLICY (libgomp's default spins at barriers: on a
+# loaded machine 2 threads then run several times slower than 1; docs/benchmarks.md)
 machine() {
-	printf '%s, nproc %s, load average %s' "$(lscpu | sed -n 's/^Model name: *//p' | head -n 1)" \
-		"$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)" "$(cut -d ' ' -f 1 /proc/loadavg)"
+	printf '%s, nproc %s, load average %s, OMP_WAIT_POLICY %s' \
+		"$(lscpu | sed -n 's/^Model name: *//p' | head -n 1)" \
+		"$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)" "$(cut -d ' ' -f 1 /proc/loadavg)" \
+		"${OMP_WAIT_POLICY:-unset}"
 }
 
 checkout() { git -C "$root" describe --always --dirty --abbrev=12 2>/dev/null || echo unknown; }
