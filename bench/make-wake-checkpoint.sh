@@ -20,6 +20,7 @@
 # (dt = 0.004 D/U); at the step costs in docs/benchmarks.md that is tens of minutes at
 # D/dx = 10 and several hours at 25 on 2 cores (check with `mpsflow bench` first).
 set -euo pipefail
+# shellcheck source=lib.sh
 . "$(dirname "$0")/lib.sh"
 [ $# -ge 2 ] || { sed -n '4p' "$0" >&2; exit 2; }
 case_file=$1 t_du=$2

@@ -17,6 +17,7 @@
 # How long: 4 solvers x 55 steps at D/dx = 10 take about a minute; at D/dx = 25 a step is
 # ~7-10 times dearer, and CG-Jacobi several times more again (up to an hour in all).
 set -euo pipefail
+# shellcheck source=lib.sh
 . "$(dirname "$0")/lib.sh"
 case_file=$root/cases/square-re200-d10.ini
 RESOLUTIONS=${RESOLUTIONS:-10 15 20 25}
@@ -66,7 +67,7 @@ done
 	echo "## Resolutions and PPE solvers ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev, binary ${bin_commit:-?})"
 	echo "Machine: $mach; ${threads:-?} thread(s) (OMP_NUM_THREADS); $STEPS timed steps after"
 	echo "$WARMUP warm-up; dt is the case's (CFL-chosen, so it scales with dx)."
-	echo "Command: \`RESOLUTIONS=\"$RESOLUTIONS\" SOLVERS=\"$SOLVERS\" STEPS=$STEPS WARMUP=$WARMUP bench/resolutions.sh\`"
+	echo "Command: \`${OMP_WAIT_POLICY:+OMP_WAIT_POLICY=$OMP_WAIT_POLICY }${OMP_NUM_THREADS:+OMP_NUM_THREADS=$OMP_NUM_THREADS }RESOLUTIONS=\"$RESOLUTIONS\" SOLVERS=\"$SOLVERS\" STEPS=$STEPS WARMUP=$WARMUP bench/resolutions.sh\`"
 	echo "(\`mpsflow bench cases/square-re200-d10.ini --set geometry.d_over_dx=N --set solver.ppe_solver=S\`)."
 	echo
 	echo "| D/dx | start | PPE solver | fluid particles | dt (D/U) | s/step | s per D/U | particle-steps/s | PPE share | PPE it mean / max | neighbours s/step | PPE solve s/step | peak RSS MB / B per particle |"

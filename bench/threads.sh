@@ -10,6 +10,7 @@
 # checkpoint of bench/make-wake-checkpoint.sh where one exists, else from rest.
 # How long: 2 x 55 steps: about 10-20 s at D/dx = 10, a few minutes at 25.
 set -euo pipefail
+# shellcheck source=lib.sh
 . "$(dirname "$0")/lib.sh"
 case_file=$root/cases/square-re200-d10.ini
 n=${1:-10}
@@ -51,7 +52,7 @@ done
 	echo
 	echo "## Threads ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev, binary ${bin_commit:-?})"
 	echo "Machine: $mach. $head; $STEPS timed steps after $WARMUP warm-up."
-	echo "Command: \`THREADS=\"$THREADS\" STEPS=$STEPS WARMUP=$WARMUP${SOLVER:+ SOLVER=$SOLVER} bench/threads.sh $n\`."
+	echo "Command: \`${OMP_WAIT_POLICY:+OMP_WAIT_POLICY=$OMP_WAIT_POLICY }THREADS=\"$THREADS\" STEPS=$STEPS WARMUP=$WARMUP${SOLVER:+ SOLVER=$SOLVER} bench/threads.sh $n\`."
 	echo "Columns after the speed-up: seconds per step of each phase."
 	echo
 	echo "| threads | s/step | speed-up | neighbours | predict | collision | density+div | PPE assembly | PPE solve | correct | boundary | other | PPE it |"
