@@ -14,8 +14,9 @@
 # Each bench starts from the wake checkpoint of bench/make-wake-checkpoint.sh where one exists
 # ($MPSFLOW_BENCH_DIR/wake-square-re200-d10-dxN), else from rest; the table's start column
 # says which, with the checkpoint's time.
-# How long: 4 solvers x 55 steps at D/dx = 10 take about a minute; at D/dx = 25 a step is
-# ~7-10 times dearer, and CG-Jacobi several times more again (up to an hour in all).
+# How long: 4 solvers x 25 steps at D/dx = 10 took a minute (load 6 on 2 cores); D/dx = 25
+# has 6.3 times the particles and more CG iterations per solve, so expect tens of minutes
+# for the default 50 steps, CHOLMOD and CG-Jacobi the dearest (BENCH_TIMEOUT bounds each).
 set -euo pipefail
 # shellcheck source=lib.sh
 . "$(dirname "$0")/lib.sh"

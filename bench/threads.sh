@@ -8,7 +8,8 @@
 #   plus MPSFLOW, MPSFLOW_BENCH_DIR, OUT_MD (bench/lib.sh)
 # The case is cases/square-re200-d10.ini at geometry.d_over_dx = D_OVER_DX, from the wake
 # checkpoint of bench/make-wake-checkpoint.sh where one exists, else from rest.
-# How long: 2 x 55 steps: about 10-20 s at D/dx = 10, a few minutes at 25.
+# How long: 2 x 25 steps at D/dx = 10 took 25-60 s (load 6 on 2 cores; the minute with
+# libgomp's spinning barriers); at D/dx = 25 several minutes.
 set -euo pipefail
 # shellcheck source=lib.sh
 . "$(dirname "$0")/lib.sh"
