@@ -75,9 +75,9 @@ int main(int argc, char **argv)
 		config_print_keys_markdown(stdout);
 		return 0;
 	}
+	struct bench_options bo = {.steps = 50, .warmup = 5};
 	const char *case_path = NULL;
 	struct run_options o = {.max_steps = -1};
-	struct bench_options bo = {.steps = 50, .warmup = 5};
 	const char *sets[256];
 	int nset = 0;
 	for (int a = 2; a < argc; a++) {
