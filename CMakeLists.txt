@@ -6,6 +6,10 @@ option(MPSFLOW_CATALYST "Build the ParaView Catalyst adaptor (needs paraview-dev
 option(MPSFLOW_WERROR "Treat warnings as errors" ON)
 option(MPSFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
+if(MPSFLOW_CATALYST)
+  enable_language(CXX) # adaptors/ is C++; programs that link it need the C++ linker
+endif()
+
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
@@ -14,8 +18,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
-                    -Wmissing-prototypes -Wvla -Wdouble-promotion)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wvla -Wdouble-promotion
+                    $<$<COMPILE_LANGUAGE:C>:-Wstrict-prototypes>
+                    $<$<COMPILE_LANGUAGE:C>:-Wmissing-prototypes>)
 if(MPSFLOW_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -42,6 +47,12 @@ if(NOT MPSFLOW_COMMIT)
 endif()
 
 add_subdirectory(solver)
+if(MPSFLOW_CATALYST)
+  add_subdirectory(adaptors)
+  target_link_libraries(mpsflow_core PUBLIC mpsflow_catalyst)
+  target_compile_definitions(mpsflow_core PRIVATE MPSFLOW_HAVE_CATALYST=1)
+  target_compile_definitions(mpsflow PRIVATE MPSFLOW_HAVE_CATALYST=1)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -13,6 +13,7 @@
  *     FILE:LINE: key 'section.name' = 'VALUE': WHAT (allowed: RANGE UNIT)
  *     --set:N: key 'section.name' = 'VALUE': WHAT (allowed: RANGE UNIT)
  *     FILE: geometry: ... (config_finish; also "mps:" and "time:"), with each key's line. */
+#define _XOPEN_SOURCE 700 /* realpath() for [catalyst.NAME] script paths */
 #include "config.h"
 
 #include <assert.h>
@@ -66,6 +67,7 @@ static const char *const noslip_words[] = { "mirror", "zero", NULL };
 static const char *const outlet_words[] = { "frozen", "full", NULL };
 static const char *const body_words[] = { "none", "square", NULL };
 static const char *const ppe_words[] = { "cg_jacobi", "cg_ic0", "cholmod", "cg_amg", NULL };
+static const char *const on_error_words[] = { "continue", "stop", NULL };
 _Static_assert(MPS_X_PERIODIC == 1 && MPS_Y_PERIODIC == 2 && MPS_INIT_TAYLOR_GREEN == 2 &&
 		       MPS_NOSLIP_ZERO == 1 && MPS_OUTLET_FULL == 1 && MPS_PPE_CHOLMOD == 2,
 	       "the word lists follow the enums");
@@ -76,9 +78,12 @@ _Static_assert(sizeof(enum mps_xbc) == sizeof(int) && sizeof(enum mps_ybc) == si
 		       sizeof(enum mps_ppe_solver) == sizeof(int),
 	       "word keys are stored through an int");
 _Static_assert(MPS_BODY_SQUARE == 1 && sizeof(enum mps_body) == sizeof(int), "body words");
+_Static_assert(MPS_CATALYST_STOP == 1 && sizeof(enum mps_catalyst_error) == sizeof(int),
+	       "on_error words");
 
 static const char *const sections[] = { "case", "geometry", "flow", "time", "mps", "solver",
-					"limits", "output", "debug", "shedding", "means", NULL };
+					"limits", "output", "debug", "shedding", "means", "catalyst",
+					NULL };
 
 static const struct key keys[] = {
 	KEY("case", "name", K_STRING, name, "-", NULL, "case name, used in output names",
@@ -211,7 +216,26 @@ static const struct key keys[] = {
 	    GE(0)),
 	KEY("debug", "perturb_over_dx", K_REAL, perturb_over_dx, "-", "0",
 	    "random initial displacement / dx (tests)", CC(0, 0.3)),
+
+	KEY("catalyst", "interval", K_REAL, catalyst_interval, "s", NULL,
+	    "simulated time between calls of an in-situ pipeline that sets none (steps counted "
+	    "from step 0, as snapshots)", GT(0), .def_note = "1 D/U; t_end / 10 if U = 0"),
+	KEY("catalyst", "on_error", K_WORD, catalyst_on_error, "-", "continue",
+	    "after a Python error in a pipeline: continue the run, or stop it (checkpoint and "
+	    "summary written, exit 2)", .words = on_error_words),
 };
+
+/* The keys of a [catalyst.NAME] section, for the printed tables (parsed by pipeline_assign). */
+static const struct key pipeline_keys[] = {
+	{ .section = "catalyst.NAME", .name = "script", .kind = K_STRING, .unit = "-",
+	  .def_note = "required", .size = sizeof(((struct config_pipeline *)0)->script),
+	  .meaning = "the pipeline's Catalyst Python script (pipelines/*.py); a relative path is "
+		     "read from the case file's folder" },
+	{ .section = "catalyst.NAME", .name = "interval", .kind = K_REAL, .unit = "s",
+	  .def_note = "catalyst.interval", GT(0),
+	  .meaning = "simulated time between this pipeline's calls (steps counted from step 0)" },
+};
+#define NPKEYS (sizeof pipeline_keys / sizeof pipeline_keys[0])
 #define NKEYS (sizeof keys / sizeof keys[0])
 _Static_assert(NKEYS == MPS_CONFIG_NKEYS, "MPS_CONFIG_NKEYS counts the table");
 _Static_assert(NKEYS <= MPS_CONFIG_MAX_KEYS, "origin[] holds every key");
@@ -266,7 +290,10 @@ static void range_text(const struct key *k, char *buf, size_t n)
 			cat(buf, n, "%s%s", i ? " | " : "", k->words[i]);
 		break;
 	case K_STRING:
-		cat(buf, n, "1 to %zu of A-Z a-z 0-9 _ . + -", k->size - 1);
+		if (k == &pipeline_keys[0])
+			cat(buf, n, "a readable file, path up to %zu characters", k->size - 1);
+		else
+			cat(buf, n, "1 to %zu of A-Z a-z 0-9 _ . + -", k->size - 1);
 		break;
 	default:
 		if (k->whole)
@@ -305,10 +332,15 @@ static void list_sections(char *buf, size_t n)
 {
 	for (int i = 0; sections[i]; i++)
 		cat(buf, n, "%s[%s]", i ? " " : "", sections[i]);
+	cat(buf, n, " [catalyst.NAME]");
 }
+
+static int pipeline_section(const char *s, size_t len);
 
 static int section_known(const char *s, size_t len)
 {
+	if (pipeline_section(s, len))
+		return 1;
 	for (int i = 0; sections[i]; i++)
 		if (strlen(sections[i]) == len && strncmp(sections[i], s, len) == 0)
 			return 1;
@@ -497,6 +529,10 @@ static int key_valid(const struct key *k, const struct config *c, const char **w
 	return 0;
 }
 
+static int is_pipeline_override(const char *section, const char *name);
+static int pipeline_assign(struct config *c, const char *section, const char *name,
+			   const char *value, int origin, char *out, size_t n);
+
 /* Assign one key from line origin (> 0) of the case file or from --set (origin < 0);
  * on failure write the message, without its FILE:LINE prefix, to out. */
 static int assign(struct config *c, const char *section, const char *name, const char *value,
@@ -507,6 +543,8 @@ static int assign(struct config *c, const char *section, const char *name, const
 	int i;
 
 	out[0] = '\0';
+	if (pipeline_section(section, strlen(section)) || is_pipeline_override(section, name))
+		return pipeline_assign(c, section, name, value, origin, out, n);
 	if (!*section || !section_known(section, strlen(section))) {
 		list_sections(list, sizeof list);
 		if (*section)
@@ -581,6 +619,9 @@ __attribute__((format(printf, 2, 3))) static void fail(struct parse *p, const ch
 	va_end(ap);
 }
 
+static int pipeline_open(struct config *c, const char *name, size_t len, int line, char *out,
+			 size_t n);
+
 /* What inih would accept silently: indented lines (continuations), unknown sections
  * (reported even without keys) and text after a section header. */
 static void check_line(struct parse *p, const char *s)
@@ -605,6 +646,9 @@ static void check_line(struct parse *p, const char *s)
 		fail(p, "unknown section '%.*s' (allowed: %s)", (int)(end - t + 1), t, list);
 	else if (*rest && *rest != ';')
 		fail(p, "text after the section header: '%s' (allowed: a ; comment)", rest);
+	else if (pipeline_section(t + 1, (size_t)(end - t - 1)) &&
+		 pipeline_open(p->c, t + 10, (size_t)(end - t - 10), p->line, p->msg, sizeof p->msg))
+		p->err_line = p->line;
 }
 
 /* inih's fgets-like reader: one whole line per call, counted; an erroneous line is
@@ -833,6 +877,8 @@ static int periodic_ok(const struct config *c, const char *file, FILE *err, size
 	return 0;
 }
 
+static enum mps_status pipelines_finish(struct config *c, const char *file, FILE *err);
+
 enum mps_status config_finish(struct config *c, FILE *err)
 {
 	const char *file = c->path[0] ? c->path : "(defaults)";
@@ -885,6 +931,8 @@ enum mps_status config_finish(struct config *c, FILE *err)
 		c->means_x_max = c->length;
 	if (!is_set(c, OFF(means_y_max)))
 		c->means_y_max = c->height;
+	if (!is_set(c, OFF(catalyst_interval)))
+		c->catalyst_interval = U > 0 ? D / U : c->t_end / 10;
 
 	/* Values may have been changed in memory since they were parsed; derived ones are new. */
 	for (size_t i = 0; i < NKEYS; i++) {
@@ -925,7 +973,7 @@ enum mps_status config_finish(struct config *c, FILE *err)
 	    !centre_ok(c, file, err, OFF(centre_y), OFF(height), c->y_boundary == MPS_Y_PERIODIC,
 		       "wall at y = 0", "wall at y = height"))
 		return MPS_ERR_INPUT;
-	return MPS_OK;
+	return pipelines_finish(c, file, err);
 }
 
 /* ---- the table and the resolved configuration as text ---- */
@@ -936,8 +984,8 @@ void config_print_keys_markdown(FILE *f)
 
 	fprintf(f, "| section | key | type | unit | default | allowed | meaning |\n"
 		   "|---|---|---|---|---|---|---|\n");
-	for (size_t i = 0; i < NKEYS; i++) {
-		const struct key *k = &keys[i];
+	for (size_t i = 0; i < NKEYS + NPKEYS; i++) {
+		const struct key *k = i < NKEYS ? &keys[i] : &pipeline_keys[i - NKEYS];
 
 		default_text(k, def, sizeof def);
 		range_text(k, range, sizeof range);
@@ -961,8 +1009,8 @@ void config_print_keys(FILE *f)
 		if (pass)
 			fprintf(f, "%-*s  %-*s  %-*s  %-*s  %-*s  meaning\n", w[0], head[0], w[1],
 				head[1], w[2], head[2], w[3], head[3], w[4], head[4]);
-		for (size_t i = 0; i < NKEYS; i++) {
-			const struct key *k = &keys[i];
+		for (size_t i = 0; i < NKEYS + NPKEYS; i++) {
+			const struct key *k = i < NKEYS ? &keys[i] : &pipeline_keys[i - NKEYS];
 
 			snprintf(col[0], sizeof col[0], "%s.%s", k->section, k->name);
 			snprintf(col[1], sizeof col[1], "%s", kind_names[k->kind]);
@@ -991,6 +1039,8 @@ int config_key_index(const char *section_dot_key)
 	return -1;
 }
 
+static void pipelines_write(const struct config *c, FILE *f);
+
 void config_write(const struct config *c, FILE *f)
 {
 	const char *section = "";
@@ -1014,5 +1064,241 @@ void config_write(const struct config *c, FILE *f)
 		else if (c->origin[i] == 0)
 			fprintf(f, " ; default: %s", k->def_note);
 		fputc('\n', f);
+	}
+	pipelines_write(c, f);
+}
+
+/* ---- [catalyst.NAME] sections: one in-situ pipeline each ----
+ *
+ * Keys may not repeat, so each pipeline has its own section; --catalyst SCRIPT adds one
+ * named after the script, and --set catalyst.NAME.KEY=VALUE sets (or adds) one. The
+ * header's line names the section in messages; config_finish resolves the script path
+ * (a case file's relative to that file's folder) and checks that it can be read. */
+
+#define PIPELINE_PREFIX "catalyst."
+#define PIPELINE_PREFIX_LEN 9
+
+static int pipeline_name_ok(const char *s, size_t len)
+{
+	if (len == 0 || len >= sizeof(((struct config_pipeline *)0)->name))
+		return 0;
+	for (size_t i = 0; i < len; i++)
+		if (!strchr("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-", s[i]) ||
+		    !s[i])
+			return 0;
+	return 1;
+}
+
+/* "catalyst.NAME" (s[0, len)) with a valid NAME. */
+static int pipeline_section(const char *s, size_t len)
+{
+	return len > PIPELINE_PREFIX_LEN && strncmp(s, PIPELINE_PREFIX, PIPELINE_PREFIX_LEN) == 0 &&
+	       pipeline_name_ok(s + PIPELINE_PREFIX_LEN, len - PIPELINE_PREFIX_LEN);
+}
+
+/* --set catalyst.NAME.KEY=VALUE reaches assign() as section "catalyst", key "NAME.KEY". */
+static int is_pipeline_override(const char *section, const char *name)
+{
+	return strcmp(section, "catalyst") == 0 && strchr(name, '.') != NULL;
+}
+
+static struct config_pipeline *pipeline_find(struct config *c, const char *name, size_t len)
+{
+	for (int k = 0; k < c->n_pipelines; k++)
+		if (strlen(c->pipelines[k].name) == len && strncmp(c->pipelines[k].name, name, len) == 0)
+			return &c->pipelines[k];
+	return NULL;
+}
+
+static struct config_pipeline *pipeline_new(struct config *c, const char *name, size_t len,
+					    int line, char *out, size_t n)
+{
+	if (c->n_pipelines == MPS_CONFIG_MAX_PIPELINES) {
+		cat(out, n, "pipeline '%.*s': too many pipelines (allowed: up to %d)", (int)len,
+		    name, MPS_CONFIG_MAX_PIPELINES);
+		return NULL;
+	}
+	struct config_pipeline *pl = &c->pipelines[c->n_pipelines++];
+	memset(pl, 0, sizeof *pl);
+	memcpy(pl->name, name, len);
+	pl->name[len] = '\0';
+	pl->line = line;
+	return pl;
+}
+
+static int pipeline_open(struct config *c, const char *name, size_t len, int line, char *out,
+			 size_t n)
+{
+	const struct config_pipeline *old = pipeline_find(c, name, len);
+
+	if (old && old->line > 0) {
+		cat(out, n, "duplicate section '[catalyst.%.*s]' (first at line %d)", (int)len, name,
+		    old->line);
+		return -1;
+	}
+	return pipeline_new(c, name, len, line, out, n) ? 0 : -1;
+}
+
+static int pipeline_assign(struct config *c, const char *section, const char *name,
+			   const char *value, int origin, char *out, size_t n)
+{
+	const char *pname = section + PIPELINE_PREFIX_LEN, *key = name;
+	size_t plen = strlen(pname);
+	char allowed[256] = "";
+	const char *why;
+
+	if (is_pipeline_override(section, name)) { /* --set catalyst.NAME.KEY */
+		pname = name;
+		key = strchr(name, '.') + 1;
+		plen = (size_t)(key - 1 - name);
+	}
+	if (!pipeline_name_ok(pname, plen)) {
+		cat(out, n, "key 'catalyst.%s' = '%s': bad pipeline name '%.*s' (allowed: 1 to %zu "
+			    "of A-Z a-z 0-9 _ -)", name, value, (int)plen, pname,
+		    sizeof(((struct config_pipeline *)0)->name) - 1);
+		return -1;
+	}
+	struct config_pipeline *pl = pipeline_find(c, pname, plen);
+	if (!pl && !(pl = pipeline_new(c, pname, plen, origin, out, n)))
+		return -1;
+	int *slot = !strcmp(key, "script") ? &pl->origin_script
+		  : !strcmp(key, "interval") ? &pl->origin_interval : NULL;
+	if (!slot) {
+		cat(out, n, "key 'catalyst.%s.%s' = '%s': unknown key (allowed in [catalyst.%s]: "
+			    "script, interval)", pl->name, key, value, pl->name);
+		return -1;
+	}
+	if ((origin > 0 && *slot > 0) || (origin < 0 && *slot < 0)) {
+		cat(out, n, "key 'catalyst.%s.%s' = '%s': duplicate key (first set at %s%d)",
+		    pl->name, key, value, *slot > 0 ? "line " : "--set:", *slot > 0 ? *slot : -*slot - 1);
+		return -1;
+	}
+	if (slot == &pl->origin_script) {
+		int bad = !*value;
+		for (const char *s = value; *s; s++)
+			bad |= (unsigned char)*s < 0x20;
+		if (bad || strlen(value) >= sizeof pl->script) {
+			range_text(&pipeline_keys[0], allowed, sizeof allowed);
+			cat(out, n, "key 'catalyst.%s.script' = '%s': %s (allowed: %s)", pl->name,
+			    value, !*value ? "empty value" : bad ? "bad character" : "too long",
+			    allowed);
+			return -1;
+		}
+		snprintf(pl->script, sizeof pl->script, "%s", value);
+		pl->script_path[0] = '\0';
+	} else {
+		double v = 0;
+		if (parse_real(value, &v, &why) || !in_bounds(&pipeline_keys[1], v, &why)) {
+			allowed_text(&pipeline_keys[1], allowed, sizeof allowed);
+			cat(out, n, "key 'catalyst.%s.interval' = '%s': %s (allowed: %s)", pl->name,
+			    value, why, allowed);
+			return -1;
+		}
+		pl->interval = v;
+	}
+	*slot = origin;
+	return 0;
+}
+
+enum mps_status config_add_pipeline(struct config *c, const char *script, int index, FILE *err)
+{
+	const char *slash = strrchr(script, '/'), *base = slash ? slash + 1 : script;
+	size_t len = strlen(base);
+	char msg[512] = "";
+
+	if (len > 3 && strcmp(base + len - 3, ".py") == 0)
+		len -= 3;
+	if (!pipeline_name_ok(base, len) || strlen(script) >= sizeof c->pipelines[0].script) {
+		fprintf(err, "--catalyst:%d: '%s': the script's name must be a pipeline name "
+			"(allowed: NAME.py, NAME 1 to %zu of A-Z a-z 0-9 _ -, path up to %zu "
+			"characters)\n", index, script, sizeof c->pipelines[0].name - 1,
+			sizeof c->pipelines[0].script - 1);
+		return MPS_ERR_INPUT;
+	}
+	const struct config_pipeline *old = pipeline_find(c, base, len);
+	if (old) {
+		fprintf(err, "--catalyst:%d: '%s': pipeline '%s' is already given (%s%d) "
+			"(allowed: one pipeline per name)\n", index, script, old->name,
+			old->line > 0 ? "line " : "--catalyst/--set:",
+			old->line > 0 ? old->line : -old->line - 1);
+		return MPS_ERR_INPUT;
+	}
+	struct config_pipeline *pl = pipeline_new(c, base, len, 0, msg, sizeof msg);
+	if (!pl) {
+		fprintf(err, "--catalyst:%d: %s\n", index, msg);
+		return MPS_ERR_INPUT;
+	}
+	snprintf(pl->script, sizeof pl->script, "%s", script);
+	pl->origin_script = -index - 1;
+	return MPS_OK;
+}
+
+/* Where a pipeline key came from, as a message prefix: "FILE:LINE" or "--set:N". */
+static void pipeline_where(const char *file, int origin, int line, char *buf, size_t n)
+{
+	if (origin > 0)
+		snprintf(buf, n, "%s:%d", file, origin);
+	else if (origin < 0 && line == 0)
+		snprintf(buf, n, "--catalyst:%d", -origin - 1);
+	else if (origin < 0)
+		snprintf(buf, n, "--set:%d", -origin - 1);
+	else
+		snprintf(buf, n, "%s", file);
+}
+
+static enum mps_status pipelines_finish(struct config *c, const char *file, FILE *err)
+{
+	for (int k = 0; k < c->n_pipelines; k++) {
+		struct config_pipeline *pl = &c->pipelines[k];
+		char where[1200], joined[2100];
+
+		pipeline_where(file, pl->line, 1, where, sizeof where);
+		if (!pl->script[0]) {
+			fprintf(err, "%s: catalyst: section [catalyst.%s] has no script (allowed: "
+				"script = PATH of a Catalyst Python script, e.g. pipelines/%s.py)\n",
+				where, pl->name, pl->name);
+			return MPS_ERR_INPUT;
+		}
+		if (pl->origin_interval == 0)
+			pl->interval = c->catalyst_interval;
+		if (pl->script_path[0])
+			continue; /* resolved before (config_finish may run twice) */
+		const char *slash = strrchr(c->path, '/');
+		if (pl->script[0] != '/' && pl->origin_script > 0 && slash)
+			snprintf(joined, sizeof joined, "%.*s/%s", (int)(slash - c->path), c->path,
+				 pl->script);
+		else
+			snprintf(joined, sizeof joined, "%s", pl->script);
+		char *real = realpath(joined, NULL);
+		FILE *f = real ? fopen(real, "r") : NULL;
+		if (!f || strlen(real) >= sizeof pl->script_path) {
+			pipeline_where(file, pl->origin_script, pl->line, where, sizeof where);
+			fprintf(err, "%s: key 'catalyst.%s.script' = '%s': cannot read %s: %s "
+				"(allowed: a readable file, path up to %zu characters)\n", where,
+				pl->name, pl->script, joined, f ? "path too long" : strerror(errno),
+				sizeof pl->script_path - 1);
+			if (f)
+				fclose(f);
+			free(real);
+			return MPS_ERR_INPUT;
+		}
+		fclose(f);
+		snprintf(pl->script_path, sizeof pl->script_path, "%s", real);
+		free(real);
+	}
+	return MPS_OK;
+}
+
+static void pipelines_write(const struct config *c, FILE *f)
+{
+	char value[64];
+
+	for (int k = 0; k < c->n_pipelines; k++) {
+		const struct config_pipeline *pl = &c->pipelines[k];
+
+		format_real(pl->interval, value, sizeof value);
+		fprintf(f, "\n[catalyst.%s]\nscript = %s\ninterval = %s%s\n", pl->name,
+			pl->script_path[0] ? pl->script_path : pl->script, value,
+			pl->origin_interval == 0 ? " ; default: catalyst.interval" : "");
 	}
 }

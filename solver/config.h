@@ -28,8 +28,23 @@ enum mps_ppe_solver {
 enum mps_outlet_velocity { MPS_OUTLET_FROZEN = 0, MPS_OUTLET_FULL = 1 };
 enum mps_noslip { MPS_NOSLIP_MIRROR = 0, MPS_NOSLIP_ZERO = 1 };
 enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
+enum mps_catalyst_error { MPS_CATALYST_CONTINUE = 0, MPS_CATALYST_STOP = 1 };
 
-#define MPS_CONFIG_NKEYS 56    /* keys in the table (config.c checks it) */
+#define MPS_CONFIG_NKEYS 58    /* keys in the table (config.c checks it) */
+#define MPS_CONFIG_MAX_PIPELINES 8 /* [catalyst.NAME] sections and --catalyst scripts */
+
+/* One in-situ pipeline: a [catalyst.NAME] section, or a --catalyst SCRIPT option (NAME =
+ * the script's base name without .py). Keys: script (required), interval. */
+struct config_pipeline {
+	char name[32];             /* NAME: letters, digits, _ and - */
+	char script[1024];         /* the script's path as given (case file: relative to the
+				    * case file's folder; --catalyst: to the working folder) */
+	char script_path[1024];    /* resolved by config_finish (absolute) */
+	double interval;           /* s, simulated time between calls (steps from step 0);
+				    * 0 = catalyst.interval, resolved by config_finish */
+	int line;                  /* the section header's line; 0 = --catalyst; < 0 --set:N */
+	int origin_script, origin_interval; /* as origin[] of struct config */
+};
 #define MPS_CONFIG_MAX_KEYS 64 /* capacity of struct config's origin[] (the table has 44) */
 
 struct config {
@@ -108,6 +123,12 @@ struct config {
 	unsigned long seed;          /* seed of the lattice perturbation (tests), default 1 */
 	double perturb_over_dx;      /* random initial displacement / dx (tests), default 0 */
 
+	/* [catalyst] in-situ pipelines (adaptors/catalyst.h; needs -DMPSFLOW_CATALYST=ON) */
+	double catalyst_interval;    /* s, default interval of every pipeline, default 1 D/U */
+	enum mps_catalyst_error catalyst_on_error; /* continue | stop on a pipeline's Python error */
+	int n_pipelines;             /* [catalyst.NAME] sections and --catalyst scripts */
+	struct config_pipeline pipelines[MPS_CONFIG_MAX_PIPELINES];
+
 	/* Bookkeeping, not keys (filled by config_load and config_set). */
 	char path[1024];             /* the case file, "" if none; names config_finish messages */
 	int origin[MPS_CONFIG_MAX_KEYS]; /* per key, in the table's order: 0 = kept its default
@@ -125,6 +146,10 @@ enum mps_status config_load(struct config *c, const char *path, FILE *err) MPS_M
 /* Apply one "section.key=value" override; index is its position among the overrides. */
 enum mps_status config_set(struct config *c, const char *assignment, int index,
 			   FILE *err) MPS_MUST_CHECK;
+
+/* Add the pipeline of a --catalyst SCRIPT option (index: its position among them). */
+enum mps_status config_add_pipeline(struct config *c, const char *script, int index,
+				    FILE *err) MPS_MUST_CHECK;
 
 /* Resolve derived defaults and check cross-key consistency (geometry, D/dx integer). */
 enum mps_status config_finish(struct config *c, FILE *err) MPS_MUST_CHECK;

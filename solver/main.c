@@ -12,7 +12,7 @@
 
 static const char USAGE[] =
 	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"
-	"                        [--restart CHECKPOINT] [--quiet]\n"
+	"                        [--restart CHECKPOINT] [--quiet] [--catalyst SCRIPT]...\n"
 	"       mpsflow check CASE [--set SECTION.KEY=VALUE]...\n"
 	"       mpsflow check --keys [--markdown]\n"
 	"       mpsflow summarize DIR\n"
@@ -28,6 +28,9 @@ static const char USAGE[] =
 	"--steps N   stop after N steps (a checkpoint is written at the end)\n"
 	"--restart F continue from checkpoint F, bit for bit as the uninterrupted run\n"
 	"--quiet     no progress lines\n"
+	"--catalyst SCRIPT  run a Catalyst pipeline in situ (repeatable; e.g.\n"
+	"        pipelines/vorticity.py), every catalyst.interval of simulated time; extracts\n"
+	"        in DIR/catalyst (needs a build with -DMPSFLOW_CATALYST=ON)\n"
 	"\n"
 	"exit codes: 0 ok, 1 system error, 2 invalid input, 3 numerical failure,\n"
 	"            4 interrupted (checkpoint written), 5 capacity exhausted\n";
@@ -69,8 +72,8 @@ int main(int argc, char **argv)
 	}
 	const char *case_path = NULL;
 	struct run_options o = {.max_steps = -1};
-	const char *sets[256];
-	int nset = 0;
+	const char *sets[256], *scripts[MPS_CONFIG_MAX_PIPELINES];
+	int nset = 0, nscript = 0;
 	for (int a = 2; a < argc; a++) {
 		const char *s = argv[a];
 		int more = a + 1 < argc;
@@ -90,6 +93,10 @@ int main(int argc, char **argv)
 			o.max_steps = strtol(argv[++a], &end, 10);
 			if (*end || o.max_steps < 0)
 				return usage_error("--steps needs a non-negative integer", argv[a]);
+		} else if (!strcmp(s, "--catalyst") && more) {
+			if (nscript == MPS_CONFIG_MAX_PIPELINES)
+				return usage_error("too many --catalyst options", NULL);
+			scripts[nscript++] = argv[++a];
 		} else if (!strcmp(s, "--quiet") && is_run) {
 			o.quiet = 1;
 		} else if (s[0] == '-') {
@@ -106,12 +113,29 @@ int main(int argc, char **argv)
 	struct config cfg;
 	config_defaults(&cfg);
 	enum mps_status rc = config_load(&cfg, case_path, stderr);
+	for (int k = 0; rc == MPS_OK && k < nscript; k++)
+		rc = config_add_pipeline(&cfg, scripts[k], k + 1, stderr);
 	for (int k = 0; rc == MPS_OK && k < nset; k++)
 		rc = config_set(&cfg, sets[k], k + 1, stderr);
 	if (rc == MPS_OK)
 		rc = config_finish(&cfg, stderr);
 	if (rc != MPS_OK)
 		return mps_exit_code(rc);
+#ifndef MPSFLOW_HAVE_CATALYST
+	if (is_run && cfg.n_pipelines > 0) {
+		const struct config_pipeline *pl = &cfg.pipelines[0];
+		char where[1100];
+		if (pl->line > 0)
+			snprintf(where, sizeof where, "%s:%d: [catalyst.%s]", case_path, pl->line,
+				 pl->name);
+		else
+			snprintf(where, sizeof where, "--catalyst %s", pl->script);
+		fprintf(stderr, "mpsflow: %s: this build has no Catalyst (allowed: no --catalyst "
+			"and no [catalyst.NAME] section; rebuild with -DMPSFLOW_CATALYST=ON for "
+			"in-situ pipelines)\n", where);
+		return 2;
+	}
+#endif
 
 	if (is_check)
 		return mps_exit_code(run_check(&cfg, stdout, stderr));

@@ -20,6 +20,9 @@
 #include "sim.h"
 #include "summarize.h"
 #include "summary.h"
+#ifdef MPSFLOW_HAVE_CATALYST
+#include "catalyst.h"
+#endif
 
 static volatile sig_atomic_t stop_signal;
 static void on_signal(int sig) { stop_signal = sig; }
@@ -167,43 +170,104 @@ static enum mps_status write_resolved_config(const char *dir, const struct confi
 	return rc;
 }
 
-static void summarise(const char *dir, const struct sim *s, const struct run_options *o,
+#ifdef MPSFLOW_HAVE_CATALYST
+/* Start the case's pipelines (config.h struct config_pipeline), extracts in DIR/catalyst. */
+static enum mps_status insitu_start(const char *dir, const struct sim *s, struct catalyst **cat,
+				    FILE *err)
+{
+	const struct config *c = &s->cfg;
+	struct catalyst_spec specs[MPS_CONFIG_MAX_PIPELINES];
+	char out[4096];
+
+	for (int k = 0; k < c->n_pipelines; k++)
+		specs[k] = (struct catalyst_spec){ .name = c->pipelines[k].name,
+						   .script = c->pipelines[k].script_path,
+						   .every = every(c->pipelines[k].interval, s->dt) };
+	const struct catalyst_case info = { .dx = s->geo.dx, .d = c->d, .u_ref = c->u,
+					    .centre_x = c->centre_x, .centre_y = c->centre_y,
+					    .length = c->length, .height = c->height,
+					    .body = c->body == MPS_BODY_SQUARE };
+	snprintf(out, sizeof out, "%s/catalyst", dir);
+	return catalyst_create(specs, (size_t)c->n_pipelines, out, s->p->capacity, &info, cat,
+			       err);
+}
+
+/* The pipelines due at this step; a Python error stops the run if catalyst.on_error says. */
+static enum mps_status insitu_step(struct catalyst *cat, struct sim *s, FILE *err)
+{
+	int failed = 0;
+	enum mps_status rc = catalyst_execute(cat, s->step, sim_time(s), s->p, &failed, err);
+	if (rc == MPS_OK && failed && s->cfg.catalyst_on_error == MPS_CATALYST_STOP) {
+		snprintf(s->fail_message, sizeof s->fail_message,
+			 "a Catalyst pipeline failed at step %ld (catalyst.on_error = stop)", s->step);
+		fprintf(err, "mpsflow: %s\n", s->fail_message);
+		rc = MPS_ERR_INPUT;
+	}
+	return rc;
+}
+
+/* Cost of the in-situ pipelines: all of it, per call and per pipeline (docs/outputs.md). */
+static void insitu_summary(struct summary *j, const struct catalyst *cat, const struct config *c,
+			   double wall)
+{
+	const struct catalyst_cost k = catalyst_cost(cat);
+	const double total = k.init_s + k.execute_s + k.finalize_s;
+	summary_int(j, "catalyst_pipelines", c->n_pipelines);
+	summary_num(j, "catalyst_seconds", total);
+	summary_num(j, "catalyst_init_s", k.init_s);
+	summary_num(j, "catalyst_execute_s", k.execute_s);
+	summary_num(j, "catalyst_finalize_s", k.finalize_s);
+	summary_int(j, "catalyst_calls", k.calls);
+	summary_num(j, "catalyst_seconds_per_call", k.calls ? k.execute_s / (double)k.calls : 0.0);
+	summary_num(j, "catalyst_fraction", wall > 0.0 ? total / wall : 0.0);
+	summary_int(j, "catalyst_errors", k.errors);
+	for (int p = 0; p < c->n_pipelines; p++) {
+		char key[96];
+		double sec;
+		long calls;
+		catalyst_pipeline_cost(cat, (size_t)p, &sec, &calls);
+		snprintf(key, sizeof key, "catalyst_%s_seconds", c->pipelines[p].name);
+		summary_num(j, key, sec);
+		snprintf(key, sizeof key, "catalyst_%s_calls", c->pipelines[p].name);
+		summary_int(j, key, calls);
+		snprintf(key, sizeof key, "catalyst_%s_seconds_per_call", c->pipelines[p].name);
+		summary_num(j, key, calls ? sec / (double)calls : 0.0);
+	}
+}
+#endif
+
+/* The run's summary keys into j (started by the caller, who may add more and writes it). */
+static void summarise(struct summary *j, const struct sim *s, const struct run_options *o,
 		      enum mps_status rc, double wall, long steps_here, double ppe_it_sum)
 {
 	const struct config *c = &s->cfg;
 	const double du = c->d / c->u;
-	struct summary j;
-	summary_init(&j);
-	summary_str(&j, "case", c->name);
-	summary_num(&j, "re", config_re(c));
-	summary_num(&j, "d_over_dx", c->d_over_dx);
-	summary_num(&j, "dt_s", s->dt);
-	summary_num(&j, "dt_over_d_u", s->dt / du);
-	summary_int(&j, "steps", s->step);
-	summary_num(&j, "t_end_s", sim_time(s));
-	summary_num(&j, "t_end_over_d_u", sim_time(s) / du);
-	summary_num(&j, "wall_s", wall);
-	summary_int(&j, "threads", omp_get_max_threads());
-	summary_str(&j, "commit", MPSFLOW_COMMIT);
-	summary_str(&j, "build_type", MPSFLOW_BUILD_TYPE);
-	summary_str(&j, "command", o->command ? o->command : "");
-	summary_int(&j, "exit_code", mps_exit_code(rc));
-	summary_str(&j, "exit_reason", reason_of(rc));
-	summary_str(&j, "message", rc == MPS_OK ? "" : s->fail_message);
-	summary_str(&j, "restarted_from", o->restart ? o->restart : "");
-	summary_int(&j, "steps_this_run", steps_here);
-	summary_num(&j, "steps_per_s", wall > 0.0 ? (double)steps_here / wall : 0.0);
-	summary_int(&j, "particles_capacity", (long long)s->p->capacity);
-	summary_int(&j, "fluid_final", (long long)s->diag.n_fluid);
-	summary_int(&j, "inflow_column", (long long)s->geo.n_col);
-	summary_num(&j, "nd_dev_mean_final", s->diag.nd_dev_mean);
-	summary_num(&j, "ppe_iterations_mean", steps_here ? ppe_it_sum / (double)steps_here : 0.0);
-	summary_int(&j, "collisions_total", s->collisions_total);
-	summary_int(&j, "escapes_total", s->escapes_total);
-	char path[4096];
-	snprintf(path, sizeof path, "%s/summary.json", dir);
-	if (summary_write(&j, path) != MPS_OK)
-		fprintf(stderr, "%s: could not write the summary\n", path);
+	summary_str(j, "case", c->name);
+	summary_num(j, "re", config_re(c));
+	summary_num(j, "d_over_dx", c->d_over_dx);
+	summary_num(j, "dt_s", s->dt);
+	summary_num(j, "dt_over_d_u", s->dt / du);
+	summary_int(j, "steps", s->step);
+	summary_num(j, "t_end_s", sim_time(s));
+	summary_num(j, "t_end_over_d_u", sim_time(s) / du);
+	summary_num(j, "wall_s", wall);
+	summary_int(j, "threads", omp_get_max_threads());
+	summary_str(j, "commit", MPSFLOW_COMMIT);
+	summary_str(j, "build_type", MPSFLOW_BUILD_TYPE);
+	summary_str(j, "command", o->command ? o->command : "");
+	summary_int(j, "exit_code", mps_exit_code(rc));
+	summary_str(j, "exit_reason", reason_of(rc));
+	summary_str(j, "message", rc == MPS_OK ? "" : s->fail_message);
+	summary_str(j, "restarted_from", o->restart ? o->restart : "");
+	summary_int(j, "steps_this_run", steps_here);
+	summary_num(j, "steps_per_s", wall > 0.0 ? (double)steps_here / wall : 0.0);
+	summary_int(j, "particles_capacity", (long long)s->p->capacity);
+	summary_int(j, "fluid_final", (long long)s->diag.n_fluid);
+	summary_int(j, "inflow_column", (long long)s->geo.n_col);
+	summary_num(j, "nd_dev_mean_final", s->diag.nd_dev_mean);
+	summary_num(j, "ppe_iterations_mean", steps_here ? ppe_it_sum / (double)steps_here : 0.0);
+	summary_int(j, "collisions_total", s->collisions_total);
+	summary_int(j, "escapes_total", s->escapes_total);
 }
 
 enum mps_status run_case(const struct config *cfg, const struct run_options *o, FILE *err)
@@ -214,6 +278,9 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	struct means *means = NULL;
 	void *mstate = NULL;
 	size_t mbytes = 0;
+#ifdef MPSFLOW_HAVE_CATALYST
+	struct catalyst *cat = NULL;
+#endif
 	enum mps_status rc = sim_create(cfg, &s, err);
 	if (rc != MPS_OK)
 		return rc;
@@ -248,7 +315,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		se.n = se.cap = n;
 	}
 	char path[4096];
-	snprintf(path, sizeof path, "%s/snapshots", dir);
+	/* in-situ only (snapshot_interval = 0): no snapshots folder either */
+	snprintf(path, sizeof path, "%s%s", dir, every(cfg->snapshot_interval, s->dt) ? "/snapshots" : "");
 	if ((rc = mkdir_p(path)) != MPS_OK || (rc = write_resolved_config(dir, cfg)) != MPS_OK)
 		goto done;
 	snprintf(path, sizeof path, "%s/diagnostics.csv", dir);
@@ -267,6 +335,13 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		goto done;
 	if (o->restart && (rc = write_series(dir, &se, s->dt)) != MPS_OK)
 		goto done;
+	const double t_insitu0 = wall_now();
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cfg->n_pipelines && (rc = insitu_start(dir, s, &cat, err)) != MPS_OK)
+		goto done;
+	if (cat && !o->restart && (rc = insitu_step(cat, s, err)) != MPS_OK)
+		goto done;
+#endif
 
 	stop_signal = 0;
 	struct sigaction sa = {0};
@@ -297,6 +372,15 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 			forces_row(forces, s->step, sim_time(s), &s->force);
 		if (snap_every && s->step % snap_every == 0 && (rc = snapshot(dir, s, &se)) != MPS_OK)
 			break;
+#ifdef MPSFLOW_HAVE_CATALYST
+		/* a pipeline that stops the run still leaves a checkpoint */
+		if (cat && (rc = insitu_step(cat, s, err)) != MPS_OK) {
+			if (rc == MPS_ERR_INPUT && save_state(ckpt, dir, s, &se, means, mstate) == MPS_OK)
+				fprintf(err, "mpsflow: checkpoint written to %s at step %ld\n", ckpt,
+					s->step);
+			break;
+		}
+#endif
 		if (ckpt_every && s->step % ckpt_every == 0) {
 			fflush(diag);
 			if (forces)
@@ -332,7 +416,19 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	if (!o->quiet)
 		progress(s, stop, t0, step0, tty, 1);
 	fflush(diag);
-	summarise(dir, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
+	struct summary j;
+	summary_init(&j);
+	summarise(&j, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cat) {
+		catalyst_finalize(cat);
+		insitu_summary(&j, cat, cfg, wall_now() - t_insitu0);
+	}
+#endif
+	(void)t_insitu0;
+	snprintf(path, sizeof path, "%s/summary.json", dir);
+	if (summary_write(&j, path) != MPS_OK)
+		fprintf(stderr, "%s: could not write the summary\n", path);
 	if (forces) {
 		/* force statistics need a record of some length; a short one is left out */
 		fclose(forces);
@@ -344,6 +440,9 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	signal(SIGINT, SIG_DFL);
 	signal(SIGTERM, SIG_DFL);
 done:
+#ifdef MPSFLOW_HAVE_CATALYST
+	catalyst_destroy(&cat);
+#endif
 	if (diag)
 		fclose(diag);
 	if (forces)
