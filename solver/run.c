@@ -339,8 +339,6 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 #ifdef MPSFLOW_HAVE_CATALYST
 	if (cfg->n_pipelines && (rc = insitu_start(dir, s, &cat, err)) != MPS_OK)
 		goto done;
-	if (cat && !o->restart && (rc = insitu_step(cat, s, err)) != MPS_OK)
-		goto done;
 #endif
 
 	stop_signal = 0;
@@ -354,7 +352,12 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	double last_print = t0, ppe_sum = 0.0;
 	char ckpt[4096];
 	snprintf(ckpt, sizeof ckpt, "%s/checkpoint.bin", dir);
-	while (s->step < stop) {
+	int insitu_stop = 0; /* a pipeline failed with catalyst.on_error = stop */
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cat && !o->restart && (rc = insitu_step(cat, s, err)) != MPS_OK)
+		insitu_stop = rc == MPS_ERR_INPUT;
+#endif
+	while (rc == MPS_OK && s->step < stop) {
 		rc = sim_step(s);
 		if (rc != MPS_OK) {
 			fprintf(err, "mpsflow: %s\n", s->fail_message);
@@ -373,11 +376,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		if (snap_every && s->step % snap_every == 0 && (rc = snapshot(dir, s, &se)) != MPS_OK)
 			break;
 #ifdef MPSFLOW_HAVE_CATALYST
-		/* a pipeline that stops the run still leaves a checkpoint */
 		if (cat && (rc = insitu_step(cat, s, err)) != MPS_OK) {
-			if (rc == MPS_ERR_INPUT && save_state(ckpt, dir, s, &se, means, mstate) == MPS_OK)
-				fprintf(err, "mpsflow: checkpoint written to %s at step %ld\n", ckpt,
-					s->step);
+			insitu_stop = rc == MPS_ERR_INPUT;
 			break;
 		}
 #endif
@@ -412,6 +412,10 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	if (rc == MPS_OK) {
 		fflush(diag);
 		rc = save_state(ckpt, dir, s, &se, means, mstate);
+	} else if (insitu_stop) { /* a stopped pipeline loses no solver output */
+		fflush(diag);
+		if (save_state(ckpt, dir, s, &se, means, mstate) == MPS_OK)
+			fprintf(err, "mpsflow: checkpoint written to %s at step %ld\n", ckpt, s->step);
 	}
 	if (!o->quiet)
 		progress(s, stop, t0, step0, tty, 1);
