@@ -1233,30 +1233,29 @@ enum mps_status config_add_pipeline(struct config *c, const char *script, int in
 	return MPS_OK;
 }
 
-/* Where a pipeline key came from, as a message prefix: "FILE:LINE" or "--set:N". */
-static void pipeline_where(const char *file, int origin, int line, char *buf, size_t n)
+/* Where a pipeline key came from: "line 5", "--set:2" or "--catalyst 1" (in the style of
+ * where() above). */
+static void pipeline_origin(int origin, int line, char *buf, size_t n)
 {
 	if (origin > 0)
-		snprintf(buf, n, "%s:%d", file, origin);
+		snprintf(buf, n, "line %d", origin);
 	else if (origin < 0 && line == 0)
-		snprintf(buf, n, "--catalyst:%d", -origin - 1);
-	else if (origin < 0)
-		snprintf(buf, n, "--set:%d", -origin - 1);
+		snprintf(buf, n, "--catalyst %d", -origin - 1);
 	else
-		snprintf(buf, n, "%s", file);
+		snprintf(buf, n, "--set:%d", -origin - 1);
 }
 
 static enum mps_status pipelines_finish(struct config *c, const char *file, FILE *err)
 {
 	for (int k = 0; k < c->n_pipelines; k++) {
 		struct config_pipeline *pl = &c->pipelines[k];
-		char where[1200], joined[2100];
+		char from[64], joined[2100];
 
-		pipeline_where(file, pl->line, 1, where, sizeof where);
 		if (!pl->script[0]) {
-			fprintf(err, "%s: catalyst: section [catalyst.%s] has no script (allowed: "
+			pipeline_origin(pl->line, 1, from, sizeof from);
+			fprintf(err, "%s: catalyst: section [catalyst.%s] (%s) has no script (allowed: "
 				"script = PATH of a Catalyst Python script, e.g. pipelines/%s.py)\n",
-				where, pl->name, pl->name);
+				file, pl->name, from, pl->name);
 			return MPS_ERR_INPUT;
 		}
 		if (pl->origin_interval == 0)
@@ -1272,10 +1271,16 @@ static enum mps_status pipelines_finish(struct config *c, const char *file, FILE
 		char *real = realpath(joined, NULL);
 		FILE *f = real ? fopen(real, "r") : NULL;
 		if (!f || strlen(real) >= sizeof pl->script_path) {
-			pipeline_where(file, pl->origin_script, pl->line, where, sizeof where);
-			fprintf(err, "%s: key 'catalyst.%s.script' = '%s': cannot read %s: %s "
-				"(allowed: a readable file, path up to %zu characters)\n", where,
-				pl->name, pl->script, joined, f ? "path too long" : strerror(errno),
+			const char *why = f ? "path too long" : strerror(errno);
+			pipeline_origin(pl->origin_script, pl->line, from, sizeof from);
+			if (pl->origin_script < 0 && pl->line == 0) /* --catalyst, as config_set */
+				fprintf(err, "--catalyst:%d: key 'catalyst.%s.script' = '%s': cannot "
+					"read %s: %s", -pl->origin_script - 1, pl->name, pl->script,
+					joined, why);
+			else
+				fprintf(err, "%s: catalyst: key 'catalyst.%s.script' = '%s' (%s): cannot "
+					"read %s: %s", file, pl->name, pl->script, from, joined, why);
+			fprintf(err, " (allowed: a readable file, path up to %zu characters)\n",
 				sizeof pl->script_path - 1);
 			if (f)
 				fclose(f);

@@ -31,3 +31,25 @@ if(PVPYTHON)
   add_test(NAME pv_means COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:test_means> $d >/dev/null && ${PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pv_check_means.py $d; r=$?; rm -rf $d; exit $r")
   set_tests_properties(pv_means PROPERTIES LABELS "integration;paraview")
 endif()
+
+# In situ (label catalyst): real ParaView Catalyst pipelines run by the binary, their
+# extracts checked independently (tests/catalyst_check.py); PNG rendering under xvfb-run.
+# `catalyst_channel` compares its images with those of `catalyst_wake` (a fixture).
+if(MPSFLOW_CATALYST)
+  find_program(XVFB_RUN xvfb-run REQUIRED)
+  set(MPS_CATALYST_WORK ${CMAKE_CURRENT_BINARY_DIR}/catalyst)
+  foreach(t wake channel errors live)
+    add_test(NAME catalyst_${t}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/catalyst_tests.sh ${t}
+                     $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${MPS_CATALYST_WORK})
+    set_tests_properties(catalyst_${t} PROPERTIES LABELS "integration;catalyst" TIMEOUT 300)
+  endforeach()
+  set_tests_properties(catalyst_wake PROPERTIES FIXTURES_SETUP catalyst_wake_run)
+  set_tests_properties(catalyst_channel PROPERTIES FIXTURES_REQUIRED catalyst_wake_run)
+else()
+  # Without the adaptor, asking for a pipeline is a clear input error.
+  add_test(NAME cli_no_catalyst
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh no_catalyst
+                   $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli_no_catalyst PROPERTIES LABELS integration)
+endif()

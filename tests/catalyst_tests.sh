@@ -119,9 +119,12 @@ live)
 	timeout 120 /usr/bin/pvpython "$src/tests/catalyst_live_client.py" "$port" \
 		"$out/client.json" >"$out/client.log" 2>&1 &
 	client=$!
-	sleep 3
+	for _ in $(seq 60); do # until the client listens (the run would retry each step anyway)
+		grep -q "Listening for primary Catalyst connection" "$out/client.log" && break
+		sleep 0.5
+	done
 	MPSFLOW_CATALYST_LIVE=1 MPSFLOW_CATALYST_LIVE_URL=localhost:$port \
-		"$bin" run "$src/cases/channel-d10.ini" --set time.t_end=25 \
+		"$bin" run "$src/cases/channel-d10.ini" --set time.t_end=50 \
 		--set output.snapshot_interval=0 --set catalyst.interval=2.5 \
 		--catalyst "$src/tests/catalyst_live.py" --out "$out/run" --quiet 2>"$out/run.log"
 	expect "[ $? -eq 0 ]" "the run with Catalyst Live exits 0"

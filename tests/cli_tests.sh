@@ -15,6 +15,8 @@
 #              (design note section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
 #              625 x 300 fluid); `check --keys` lists every key
 #   paraview   pvpython opens a run's particles.hdf.series (tests/pv_check_output.py)
+#   no_catalyst  (a build without -DMPSFLOW_CATALYST) --catalyst and [catalyst.NAME]
+#              sections: exit 2, a message saying the build has no Catalyst, nothing written
 set -u
 name=$1 bin=$2 src=$3 pv=${4:-}
 work=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-cli.XXXXXX")
@@ -170,6 +172,21 @@ paraview)
 	expect "[ $? -eq 0 ]" "run exits 0"
 	"$pv" "$src/tests/pv_check_output.py" "$out"
 	expect "[ $? -eq 0 ]" "pvpython reads the output (pv_check_output.py)"
+	;;
+no_catalyst)
+	"$bin" run "$case_file" --catalyst "$src/pipelines/vorticity.py" --out "$work/nc1" \
+		2>"$work/nc1.log"
+	expect "[ $? -eq 2 ]" "--catalyst: exit 2"
+	expect "grep -q 'this build has no Catalyst' '$work/nc1.log'" "says the build has no Catalyst"
+	expect "[ ! -e '$work/nc1' ]" "nothing written"
+	{ cat "$case_file"; printf '\n[catalyst.v]\nscript = %s\n' "$src/pipelines/vorticity.py"; } \
+		>"$work/v.ini"
+	"$bin" run "$work/v.ini" --out "$work/nc2" 2>"$work/nc2.log"
+	expect "[ $? -eq 2 ]" "[catalyst.v] section: exit 2"
+	expect "grep -q 'v.ini:[0-9]*: \[catalyst.v\]: this build has no Catalyst' '$work/nc2.log'" \
+		"names file, line and section"
+	"$bin" check "$work/v.ini" >/dev/null
+	expect "[ $? -eq 0 ]" "check still reads the section"
 	;;
 *)
 	echo "unknown test $name"

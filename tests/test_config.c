@@ -156,6 +156,14 @@ static void check_same(const char *label, const struct config *a, const struct c
 	SAME_INT(inject_blowup_step);
 	CHECK(a->seed == b->seed, "%s: seed %lu != %lu", label, a->seed, b->seed);
 	SAME_REAL(perturb_over_dx);
+	SAME_REAL(catalyst_interval); SAME_INT(catalyst_on_error); SAME_INT(n_pipelines);
+	for (int k = 0; k < a->n_pipelines && k < b->n_pipelines; k++) {
+		CHECK(strcmp(a->pipelines[k].name, b->pipelines[k].name) == 0 &&
+			      strcmp(a->pipelines[k].script_path, b->pipelines[k].script_path) == 0,
+		      "%s: pipeline %d '%s' %s != '%s' %s", label, k, a->pipelines[k].name,
+		      a->pipelines[k].script_path, b->pipelines[k].name, b->pipelines[k].script_path);
+		SAME_REAL(pipelines[k].interval);
+	}
 #undef SAME_REAL
 #undef SAME_INT
 }
@@ -262,6 +270,12 @@ static const char good_case[] =
 	"inject_blowup_step = 1000\n"
 	"seed = 4294967295\n"
 	"perturb_over_dx = 0.2\n"
+	"[catalyst]\n"
+	"interval = 50\n"
+	"on_error = stop\n"
+	"[catalyst.vort-1]\n"
+	"script = pipe.py\n"
+	"interval = 25\n"
 	"; a repeated section is allowed, a repeated key is not\n"
 	"[geometry]\n";
 
@@ -272,6 +286,7 @@ static void test_good_case(void)
 	struct config c;
 	FILE *f;
 
+	write_case("pipe.py", "# a pipeline script\n", path, sizeof path);
 	write_case("good.ini", good_case, path, sizeof path);
 	config_defaults(&c);
 	CHECK(config_load(&c, path, stderr) == MPS_OK, "good case loads");
@@ -314,6 +329,12 @@ static void test_good_case(void)
 	CHECK(c.inject_blowup_step == 1000 && c.seed == 4294967295UL &&
 		      same(c.perturb_over_dx, 0.2),
 	      "debug");
+	CHECK(same(c.catalyst_interval, 50) && c.catalyst_on_error == MPS_CATALYST_STOP &&
+		      c.n_pipelines == 1 && strcmp(c.pipelines[0].name, "vort-1") == 0 &&
+		      same(c.pipelines[0].interval, 25) && c.pipelines[0].script_path[0] == '/' &&
+		      strstr(c.pipelines[0].script_path, "/pipe.py"),
+	      "catalyst: the pipeline, its script resolved from the case file's folder: %s",
+	      c.pipelines[0].script_path);
 	CHECK(c.origin[0] == 3 && c.origin[1] == 6, "origins are the lines (%d, %d)", c.origin[0],
 	      c.origin[1]);
 	round_trip("round trip, every key set", &c);
@@ -413,8 +434,11 @@ static void test_print_keys(void)
 	fclose(f);
 	for (const char *s = text; (s = strchr(s, '\n')); s++)
 		lines++;
-	CHECK(lines == MPS_CONFIG_NKEYS + 1, "config_print_keys: header + %d keys, got %d lines",
+	CHECK(lines == MPS_CONFIG_NKEYS + 3,
+	      "config_print_keys: header + %d keys + 2 of [catalyst.NAME], got %d lines",
 	      MPS_CONFIG_NKEYS, lines);
+	CHECK(strstr(text, "\ncatalyst.NAME.script ") && strstr(text, "\ncatalyst.NAME.interval "),
+	      "config_print_keys lists the [catalyst.NAME] keys");
 	CHECK(strstr(text, "\ngeometry.d_over_dx ") && strstr(text, "\nmps.gamma ") &&
 		      strstr(text, "\ndebug.perturb_over_dx "),
 	      "config_print_keys names section.key");
@@ -433,6 +457,44 @@ static void test_errors(void)
 	expect_load_error("unknown section", "[case]\nname = x\n\n[bogus]\nd = 1\n", 4, "[bogus]",
 			  "unknown section");
 	expect_load_error("key outside a section", "d = 0.1\n", 1, "'d'", "outside");
+	expect_load_error("pipeline: unknown key", "[catalyst.v]\nscript = a.py\nevery = 2\n", 3,
+			  "'catalyst.v.every'", "allowed in [catalyst.v]: script, interval");
+	expect_load_error("pipeline: duplicate section",
+			  "[catalyst.v]\nscript = a.py\n[flow]\nu = 1\n[catalyst.v]\n", 5,
+			  "[catalyst.v]", "first at line 1");
+	expect_load_error("pipeline: duplicate key", "[catalyst.v]\ninterval = 1\ninterval = 2\n",
+			  3, "'catalyst.v.interval'", "first set at line 2");
+	expect_load_error("pipeline: interval 0", "[catalyst.v]\ninterval = 0\n", 2,
+			  "'catalyst.v.interval'", "out of range (allowed: > 0 s)");
+	expect_load_error("pipeline: bad name", "[catalyst.a:b]\nscript = a.py\n", 1,
+			  "[catalyst.a:b]", "[catalyst.NAME]");
+	expect_load_error("catalyst: bad on_error", "[catalyst]\non_error = retry\n", 2,
+			  "'catalyst.on_error'", "continue | stop");
+	expect_finish_error("pipeline: no script", "[flow]\nu = 1\n\n[catalyst.v]\ninterval = 3\n",
+			    4, "[catalyst.v]", "has no script");
+	expect_finish_error("pipeline: unreadable script", "[catalyst.v]\nscript = nope.py\n", 2,
+			    "'catalyst.v.script'", "No such file");
+	expect_set_error("pipeline: --set interval", "catalyst.v.interval=-1", 3,
+			 "'catalyst.v.interval'", "out of range");
+	expect_set_error("pipeline: --set bad name", "catalyst.a/b.script=x.py", 1,
+			 "'catalyst.a/b.script'", "bad pipeline name");
+	{
+		struct config cc;
+
+		config_defaults(&cc);
+		CHECK(config_add_pipeline(&cc, "dir/vorticity.py", 1, stderr) == MPS_OK &&
+			      cc.n_pipelines == 1 && strcmp(cc.pipelines[0].name, "vorticity") == 0,
+		      "--catalyst: the pipeline is named after its script");
+		CHECK(config_set(&cc, "catalyst.vorticity.interval=7", 1, stderr) == MPS_OK &&
+			      same(cc.pipelines[0].interval, 7),
+		      "--set catalyst.NAME.interval sets a --catalyst pipeline's interval");
+		CHECK(config_add_pipeline(&cc, "other/vorticity.py", 2, capture_open(&cap)) ==
+			      MPS_ERR_INPUT,
+		      "--catalyst: a second pipeline of the same name is refused");
+		check_message("--catalyst twice", capture_close(&cap), "--catalyst:2: ",
+			      "'vorticity' is already given", (const char *)NULL);
+		free(cap.text);
+	}
 	expect_load_error("duplicate key in a repeated section",
 			  "[geometry]\nd = 0.1\n[flow]\nu = 1\n[geometry]\nd = 0.2\n", 6,
 			  "'geometry.d'", "first set at line 2");
@@ -537,7 +599,7 @@ int main(void)
 	test_errors();
 
 	for (const char *const *f = (const char *const[]){ "good.ini", "written.ini", "error.ini",
-							    "cyl-25.ini", "still.ini", NULL };
+							    "cyl-25.ini", "still.ini", "pipe.py", NULL };
 	     *f; f++) {
 		snprintf(path, sizeof path, "%s/%s", dir, *f);
 		remove(path);
