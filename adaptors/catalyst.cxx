@@ -55,6 +55,7 @@ struct pipeline {
 	long every = 1;
 	vtkSmartPointer<vtkCPProcessor> processor;
 	double seconds = 0.0; /* wall s in this pipeline's calls */
+	double first_s = 0.0; /* of which the first (the script's import, pipeline set-up) */
 	long calls = 0;
 	int loaded = 0;       /* its first call succeeded: the script imported */
 	int dead = 0;         /* its script did not load: never called again */
@@ -256,8 +257,10 @@ extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, doubl
 			d->GetInputDescriptionByName("input")->SetGrid(c->grid);
 			ok = pl.processor->CoProcess(d);
 		}
-		pl.seconds += wall_now() - t1;
-		pl.calls++;
+		const double spent = wall_now() - t1;
+		pl.seconds += spent;
+		if (pl.calls++ == 0)
+			pl.first_s = spent;
 		if (ok) {
 			pl.loaded = 1;
 			continue;
@@ -295,9 +298,10 @@ extern "C" void catalyst_finalize(struct catalyst *c)
 extern "C" struct catalyst_cost catalyst_cost(const struct catalyst *c) { return c->cost; }
 
 extern "C" void catalyst_pipeline_cost(const struct catalyst *c, size_t k, double *seconds,
-				       long *calls)
+				       double *first_s, long *calls)
 {
 	*seconds = c->pipelines[k].seconds;
+	*first_s = c->pipelines[k].first_s;
 	*calls = c->pipelines[k].calls;
 }
 

@@ -80,9 +80,11 @@ int catalyst_due(const struct catalyst *c, long step);
 /* Finalise the pipelines (their catalyst_finalize) and Catalyst; accepts NULL. */
 void catalyst_finalize(struct catalyst *c);
 
-/* Costs so far; per pipeline k < n: wall s, and calls. */
+/* Costs so far; per pipeline k < n: wall s in all its calls, in its first call (which
+ * imports the script and builds its pipeline), and its calls. */
 struct catalyst_cost catalyst_cost(const struct catalyst *c);
-void catalyst_pipeline_cost(const struct catalyst *c, size_t k, double *seconds, long *calls);
+void catalyst_pipeline_cost(const struct catalyst *c, size_t k, double *seconds,
+			    double *first_s, long *calls);
 
 /* Free everything (finalises first if that was not done); sets *c to NULL. */
 void catalyst_destroy(struct catalyst **c);

@@ -37,41 +37,46 @@ def case(name):
 U = case('u_ref')
 X0, X1, Y0, Y1 = WINDOW or (0.0, case('length'), 0.0, case('height'))
 
-# ---- pipeline ---------------------------------------------------------------------------
+# ---- pipeline (the image needs an X display: without one ParaView's render view aborts
+# the process, so the script then does nothing but say so) --------------------------------
+RENDER = bool(os.environ.get('DISPLAY'))
+if not RENDER:
+    print('%s: no X display (DISPLAY unset): no PNG images; run under `xvfb-run -a`' % __name__)
 speed = Calculator(registrationName='speed', Input=producer)
 speed.ResultArrayName = 'speed_over_u'
 speed.Function = 'mag(velocity)/%.17g' % U
 
-view = CreateView('RenderView')
-view.ViewSize = IMAGE_SIZE
-view.Background = BACKGROUND
-view.UseColorPaletteForBackground = 0
-view.OrientationAxesVisibility = 0
-view.CameraParallelProjection = 1
-view.CameraPosition = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 10.0 * (Y1 - Y0)]
-view.CameraFocalPoint = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 0.0]
-view.CameraViewUp = [0.0, 1.0, 0.0]
-view.CameraParallelScale = 0.5 * max(Y1 - Y0, (X1 - X0) * IMAGE_SIZE[1] / IMAGE_SIZE[0])
+if RENDER:
+    view = CreateView('RenderView')
+    view.ViewSize = IMAGE_SIZE
+    view.Background = BACKGROUND
+    view.UseColorPaletteForBackground = 0
+    view.OrientationAxesVisibility = 0
+    view.CameraParallelProjection = 1
+    view.CameraPosition = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 10.0 * (Y1 - Y0)]
+    view.CameraFocalPoint = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 0.0]
+    view.CameraViewUp = [0.0, 1.0, 0.0]
+    view.CameraParallelScale = 0.5 * max(Y1 - Y0, (X1 - X0) * IMAGE_SIZE[1] / IMAGE_SIZE[0])
 
-shown = Show(speed, view)
-shown.Representation = 'Points'
-shown.PointSize = POINT_SIZE
-ColorBy(shown, ('POINTS', 'speed_over_u'))
-lut = GetColorTransferFunction('speed_over_u')
-lut.ApplyPreset('Turbo', True)
-lut.RescaleTransferFunction(*SPEED_RANGE_U)
-lut.AutomaticRescaleRangeMode = 'Never'
-bar = GetScalarBar(lut, view)
-bar.Title = '|u| / U'
-bar.ComponentTitle = ''
-bar.TitleColor = bar.LabelColor = [0.0, 0.0, 0.0]
-shown.SetScalarBarVisibility(view, True)
+    shown = Show(speed, view)
+    shown.Representation = 'Points'
+    shown.PointSize = POINT_SIZE
+    ColorBy(shown, ('POINTS', 'speed_over_u'))
+    lut = GetColorTransferFunction('speed_over_u')
+    lut.ApplyPreset('Turbo', True)
+    lut.RescaleTransferFunction(*SPEED_RANGE_U)
+    lut.AutomaticRescaleRangeMode = 'Never'
+    bar = GetScalarBar(lut, view)
+    bar.Title = '|u| / U'
+    bar.ComponentTitle = ''
+    bar.TitleColor = bar.LabelColor = [0.0, 0.0, 0.0]
+    shown.SetScalarBarVisibility(view, True)
 
-png = CreateExtractor('PNG', view, registrationName='png')
-png.Trigger = 'TimeStep'
-png.Writer.FileName = EXTRACT_PNG
-png.Writer.ImageResolution = IMAGE_SIZE
-png.Writer.OverrideColorPalette = ''
+    png = CreateExtractor('PNG', view, registrationName='png')
+    png.Trigger = 'TimeStep'
+    png.Writer.FileName = EXTRACT_PNG
+    png.Writer.ImageResolution = IMAGE_SIZE
+    png.Writer.OverrideColorPalette = ''
 
 # ---- Catalyst options -------------------------------------------------------------------
 options = catalyst.Options()

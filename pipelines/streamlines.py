@@ -93,44 +93,48 @@ vtp = CreateExtractor('VTP', surface, registrationName='vtp')
 vtp.Trigger = 'TimeStep'
 vtp.Writer.FileName = EXTRACT_VTP
 
-# ---- image ------------------------------------------------------------------------------
-view = CreateView('RenderView')
-view.ViewSize = IMAGE_SIZE
-view.Background = BACKGROUND
-view.UseColorPaletteForBackground = 0
-view.OrientationAxesVisibility = 0
-view.CameraParallelProjection = 1
-view.CameraPosition = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 10.0 * D]
-view.CameraFocalPoint = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 0.0]
-view.CameraViewUp = [0.0, 1.0, 0.0]
-view.CameraParallelScale = 0.5 * max(Y1 - Y0, (X1 - X0) * IMAGE_SIZE[1] / IMAGE_SIZE[0])
+# ---- image (needs an X display: without one ParaView's render view aborts the process) ---
+RENDER = bool(os.environ.get('DISPLAY'))
+if not RENDER:
+    print('%s: no X display (DISPLAY unset): no PNG images; run under `xvfb-run -a`' % __name__)
+if RENDER:
+    view = CreateView('RenderView')
+    view.ViewSize = IMAGE_SIZE
+    view.Background = BACKGROUND
+    view.UseColorPaletteForBackground = 0
+    view.OrientationAxesVisibility = 0
+    view.CameraParallelProjection = 1
+    view.CameraPosition = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 10.0 * D]
+    view.CameraFocalPoint = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 0.0]
+    view.CameraViewUp = [0.0, 1.0, 0.0]
+    view.CameraParallelScale = 0.5 * max(Y1 - Y0, (X1 - X0) * IMAGE_SIZE[1] / IMAGE_SIZE[0])
 
-shown = Show(surface, view)
-ColorBy(shown, ('POINTS', 'speed_over_u'))
-shown.LineWidth = 2.0
-lut = GetColorTransferFunction('speed_over_u')
-lut.ApplyPreset('Viridis (matplotlib)', True)
-lut.RescaleTransferFunction(*SPEED_RANGE_U)
-lut.AutomaticRescaleRangeMode = 'Never'
-bar = GetScalarBar(lut, view)
-bar.Title = '|u| / U'
-bar.ComponentTitle = ''
-bar.TitleColor = bar.LabelColor = [0.0, 0.0, 0.0]
-shown.SetScalarBarVisibility(view, True)
+    shown = Show(surface, view)
+    ColorBy(shown, ('POINTS', 'speed_over_u'))
+    shown.LineWidth = 2.0
+    lut = GetColorTransferFunction('speed_over_u')
+    lut.ApplyPreset('Viridis (matplotlib)', True)
+    lut.RescaleTransferFunction(*SPEED_RANGE_U)
+    lut.AutomaticRescaleRangeMode = 'Never'
+    bar = GetScalarBar(lut, view)
+    bar.Title = '|u| / U'
+    bar.ComponentTitle = ''
+    bar.TitleColor = bar.LabelColor = [0.0, 0.0, 0.0]
+    shown.SetScalarBarVisibility(view, True)
 
-if case('body') > 0.5:
-    body = Plane(registrationName='body')
-    body.Origin = [XC - 0.5 * D, YC - 0.5 * D, 0.01 * D]
-    body.Point1 = [XC + 0.5 * D, YC - 0.5 * D, 0.01 * D]
-    body.Point2 = [XC - 0.5 * D, YC + 0.5 * D, 0.01 * D]
-    body_shown = Show(body, view)
-    body_shown.AmbientColor = body_shown.DiffuseColor = [0.5, 0.5, 0.5]
+    if case('body') > 0.5:
+        body = Plane(registrationName='body')
+        body.Origin = [XC - 0.5 * D, YC - 0.5 * D, 0.01 * D]
+        body.Point1 = [XC + 0.5 * D, YC - 0.5 * D, 0.01 * D]
+        body.Point2 = [XC - 0.5 * D, YC + 0.5 * D, 0.01 * D]
+        body_shown = Show(body, view)
+        body_shown.AmbientColor = body_shown.DiffuseColor = [0.5, 0.5, 0.5]
 
-png = CreateExtractor('PNG', view, registrationName='png')
-png.Trigger = 'TimeStep'
-png.Writer.FileName = EXTRACT_PNG
-png.Writer.ImageResolution = IMAGE_SIZE
-png.Writer.OverrideColorPalette = ''
+    png = CreateExtractor('PNG', view, registrationName='png')
+    png.Trigger = 'TimeStep'
+    png.Writer.FileName = EXTRACT_PNG
+    png.Writer.ImageResolution = IMAGE_SIZE
+    png.Writer.OverrideColorPalette = ''
 
 # ---- Catalyst options -------------------------------------------------------------------
 options = catalyst.Options()

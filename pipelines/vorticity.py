@@ -96,52 +96,56 @@ vti = CreateExtractor('VTI', fields, registrationName='vti')
 vti.Trigger = 'TimeStep'
 vti.Writer.FileName = EXTRACT_VTI
 
-# ---- image ------------------------------------------------------------------------------
-view = CreateView('RenderView')
-view.ViewSize = IMAGE_SIZE
-view.Background = BACKGROUND
-view.UseColorPaletteForBackground = 0
-view.OrientationAxesVisibility = 0
-view.CameraParallelProjection = 1
-view.CameraPosition = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 10.0 * D]
-view.CameraFocalPoint = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 0.0]
-view.CameraViewUp = [0.0, 1.0, 0.0]
-view.CameraParallelScale = 0.5 * max(Y1 - Y0, (X1 - X0) * IMAGE_SIZE[1] / IMAGE_SIZE[0])
+# ---- image (needs an X display: without one ParaView's render view aborts the process) ---
+RENDER = bool(os.environ.get('DISPLAY'))
+if not RENDER:
+    print('%s: no X display (DISPLAY unset): no PNG images; run under `xvfb-run -a`' % __name__)
+if RENDER:
+    view = CreateView('RenderView')
+    view.ViewSize = IMAGE_SIZE
+    view.Background = BACKGROUND
+    view.UseColorPaletteForBackground = 0
+    view.OrientationAxesVisibility = 0
+    view.CameraParallelProjection = 1
+    view.CameraPosition = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 10.0 * D]
+    view.CameraFocalPoint = [0.5 * (X0 + X1), 0.5 * (Y0 + Y1), 0.0]
+    view.CameraViewUp = [0.0, 1.0, 0.0]
+    view.CameraParallelScale = 0.5 * max(Y1 - Y0, (X1 - X0) * IMAGE_SIZE[1] / IMAGE_SIZE[0])
 
-shown = Show(fields, view)
-shown.Representation = 'Slice'
-ColorBy(shown, ('POINTS', 'omega_d_over_u'))
-lut = GetColorTransferFunction('omega_d_over_u')
-lut.ApplyPreset('Cool to Warm', True)
-lut.RescaleTransferFunction(-COLOUR_RANGE_U_OVER_D, COLOUR_RANGE_U_OVER_D)
-lut.AutomaticRescaleRangeMode = 'Never'
-bar = GetScalarBar(lut, view)
-bar.Title = 'omega D/U'
-bar.ComponentTitle = ''
-bar.TitleColor = bar.LabelColor = [0.0, 0.0, 0.0]
-shown.SetScalarBarVisibility(view, True)
+    shown = Show(fields, view)
+    shown.Representation = 'Slice'
+    ColorBy(shown, ('POINTS', 'omega_d_over_u'))
+    lut = GetColorTransferFunction('omega_d_over_u')
+    lut.ApplyPreset('Cool to Warm', True)
+    lut.RescaleTransferFunction(-COLOUR_RANGE_U_OVER_D, COLOUR_RANGE_U_OVER_D)
+    lut.AutomaticRescaleRangeMode = 'Never'
+    bar = GetScalarBar(lut, view)
+    bar.Title = 'omega D/U'
+    bar.ComponentTitle = ''
+    bar.TitleColor = bar.LabelColor = [0.0, 0.0, 0.0]
+    shown.SetScalarBarVisibility(view, True)
 
-lines = Contour(registrationName='contours', Input=fields)
-lines.ContourBy = ['POINTS', 'omega_d_over_u']
-lines.Isosurfaces = CONTOURS_U_OVER_D
-lines_shown = Show(lines, view)
-lines_shown.ColorArrayName = ['POINTS', '']
-lines_shown.AmbientColor = lines_shown.DiffuseColor = [0.0, 0.0, 0.0]
-lines_shown.LineWidth = 1.5
+    lines = Contour(registrationName='contours', Input=fields)
+    lines.ContourBy = ['POINTS', 'omega_d_over_u']
+    lines.Isosurfaces = CONTOURS_U_OVER_D
+    lines_shown = Show(lines, view)
+    lines_shown.ColorArrayName = ['POINTS', '']
+    lines_shown.AmbientColor = lines_shown.DiffuseColor = [0.0, 0.0, 0.0]
+    lines_shown.LineWidth = 1.5
 
-if case('body') > 0.5:
-    body = Plane(registrationName='body')
-    body.Origin = [XC - 0.5 * D, YC - 0.5 * D, 0.01 * D]
-    body.Point1 = [XC + 0.5 * D, YC - 0.5 * D, 0.01 * D]
-    body.Point2 = [XC - 0.5 * D, YC + 0.5 * D, 0.01 * D]
-    body_shown = Show(body, view)
-    body_shown.AmbientColor = body_shown.DiffuseColor = [0.5, 0.5, 0.5]
+    if case('body') > 0.5:
+        body = Plane(registrationName='body')
+        body.Origin = [XC - 0.5 * D, YC - 0.5 * D, 0.01 * D]
+        body.Point1 = [XC + 0.5 * D, YC - 0.5 * D, 0.01 * D]
+        body.Point2 = [XC - 0.5 * D, YC + 0.5 * D, 0.01 * D]
+        body_shown = Show(body, view)
+        body_shown.AmbientColor = body_shown.DiffuseColor = [0.5, 0.5, 0.5]
 
-png = CreateExtractor('PNG', view, registrationName='png')
-png.Trigger = 'TimeStep'
-png.Writer.FileName = EXTRACT_PNG
-png.Writer.ImageResolution = IMAGE_SIZE
-png.Writer.OverrideColorPalette = ''
+    png = CreateExtractor('PNG', view, registrationName='png')
+    png.Trigger = 'TimeStep'
+    png.Writer.FileName = EXTRACT_PNG
+    png.Writer.ImageResolution = IMAGE_SIZE
+    png.Writer.OverrideColorPalette = ''
 
 # ---- Catalyst options -------------------------------------------------------------------
 options = catalyst.Options()

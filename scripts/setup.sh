@@ -2,7 +2,7 @@
 # setup.sh - install the Debian 12 (bookworm) packages mpsflow needs. Idempotent and
 # non-interactive: when every package is already installed it touches nothing (no apt run).
 #
-# usage: scripts/setup.sh [GROUP...]        default groups: core paraview
+# usage: scripts/setup.sh [GROUP...]        default groups: core paraview catalyst render
 #        scripts/setup.sh --list            print the groups and their packages
 #        scripts/setup.sh all               every group
 # Run as root (e.g. a fresh Debian root or container, no sudo needed) or as a user with sudo.
@@ -15,7 +15,8 @@ set -eu
 #   paraview: pvpython for tests/pv_check_output.py (reads the .hdf.series output)
 #   catalyst: build the Catalyst adaptor (-DMPSFLOW_CATALYST=ON); paraview-dev's CMake
 #             config needs these -dev packages at generate time (docs: design/platform.md)
-#   render:   an X server for render views/PNG extracts in headless runs (xvfb-run)
+#   render:   an X server for render views/PNG extracts in headless runs (xvfb-run); the
+#             catalyst tests run under it
 GROUP_core="build-essential cmake pkg-config git libinih-dev libhdf5-openmpi-dev
   libsuitesparse-dev libopenblas0-pthread libfftw3-dev python3-numpy python3-h5py"
 GROUP_paraview="paraview python3-paraview"
@@ -25,7 +26,8 @@ GROUP_catalyst="paraview-dev libfreetype-dev libglew-dev libxml2-dev libnetcdf-d
   libjsoncpp-dev libpugixml-dev libprotobuf-dev libcgns-dev"
 GROUP_render="xvfb xauth"
 ALL_GROUPS="core paraview catalyst render"
-DEFAULT_GROUPS="core paraview"
+# The default test suite builds the Catalyst adaptor and renders its PNG extracts.
+DEFAULT_GROUPS="core paraview catalyst render"
 
 packages_of() {
 	case $1 in

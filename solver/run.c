@@ -222,16 +222,21 @@ static void insitu_summary(struct summary *j, const struct catalyst *cat, const 
 	summary_num(j, "catalyst_fraction", wall > 0.0 ? total / wall : 0.0);
 	summary_int(j, "catalyst_errors", k.errors);
 	for (int p = 0; p < c->n_pipelines; p++) {
+		const char *name = c->pipelines[p].name;
 		char key[96];
-		double sec;
+		double sec, first;
 		long calls;
-		catalyst_pipeline_cost(cat, (size_t)p, &sec, &calls);
-		snprintf(key, sizeof key, "catalyst_%s_seconds", c->pipelines[p].name);
+		catalyst_pipeline_cost(cat, (size_t)p, &sec, &first, &calls);
+		snprintf(key, sizeof key, "catalyst_%s_seconds", name);
 		summary_num(j, key, sec);
-		snprintf(key, sizeof key, "catalyst_%s_calls", c->pipelines[p].name);
+		snprintf(key, sizeof key, "catalyst_%s_calls", name);
 		summary_int(j, key, calls);
-		snprintf(key, sizeof key, "catalyst_%s_seconds_per_call", c->pipelines[p].name);
+		snprintf(key, sizeof key, "catalyst_%s_seconds_per_call", name);
 		summary_num(j, key, calls ? sec / (double)calls : 0.0);
+		snprintf(key, sizeof key, "catalyst_%s_first_call_s", name);
+		summary_num(j, key, first);
+		snprintf(key, sizeof key, "catalyst_%s_later_seconds_per_call", name);
+		summary_num(j, key, calls > 1 ? (sec - first) / (double)(calls - 1) : 0.0);
 	}
 }
 #endif
