@@ -513,6 +513,12 @@ enum mps_status run_check(const struct config *cfg, FILE *out, FILE *err)
 		(double)s->p->capacity * (9 * 8 + 8 + 3) / 1e6);
 	fprintf(out, ";   diagnostics.csv: one row per step, about %.1f MB per run\n",
 		(double)steps * 230.0 / 1e6);
+	for (int k = 0; k < cfg->n_pipelines; k++) {
+		const struct config_pipeline *pl = &cfg->pipelines[k];
+		long pe = every(pl->interval, s->dt);
+		fprintf(out, ";   in-situ pipeline '%s' every %ld steps (%ld calls): %s\n", pl->name,
+			pe, steps / pe + 1, pl->script_path);
+	}
 	sim_destroy(&s);
 	return MPS_OK;
 }
