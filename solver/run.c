@@ -206,11 +206,19 @@ static enum mps_status insitu_step(struct catalyst *cat, struct sim *s, FILE *er
 	return rc;
 }
 
-/* Cost of the in-situ pipelines: all of it, per call and per pipeline (docs/outputs.md). */
-static void insitu_summary(struct summary *j, const struct catalyst *cat, const struct config *c,
+/* Cost of the in-situ pipelines, all of it, per call and per pipeline (docs/outputs.md),
+ * added to DIR/summary.json; wall: s since Catalyst started. */
+static void insitu_summary(const char *dir, const struct catalyst *cat, const struct config *c,
 			   double wall)
 {
 	const struct catalyst_cost k = catalyst_cost(cat);
+	char path[4096];
+	struct summary summary, *j = &summary;
+	snprintf(path, sizeof path, "%s/summary.json", dir);
+	if (summary_load(j, path, NULL) != MPS_OK) {
+		fprintf(stderr, "%s: could not read the summary back\n", path);
+		return;
+	}
 	const double total = k.init_s + k.execute_s + k.finalize_s;
 	summary_int(j, "catalyst_pipelines", c->n_pipelines);
 	summary_num(j, "catalyst_seconds", total);
@@ -238,41 +246,48 @@ static void insitu_summary(struct summary *j, const struct catalyst *cat, const 
 		snprintf(key, sizeof key, "catalyst_%s_later_seconds_per_call", name);
 		summary_num(j, key, calls > 1 ? (sec - first) / (double)(calls - 1) : 0.0);
 	}
+	if (summary_write(j, path) != MPS_OK)
+		fprintf(stderr, "%s: could not write the summary\n", path);
 }
 #endif
 
-/* The run's summary keys into j (started by the caller, who may add more and writes it). */
-static void summarise(struct summary *j, const struct sim *s, const struct run_options *o,
+static void summarise(const char *dir, const struct sim *s, const struct run_options *o,
 		      enum mps_status rc, double wall, long steps_here, double ppe_it_sum)
 {
 	const struct config *c = &s->cfg;
 	const double du = c->d / c->u;
-	summary_str(j, "case", c->name);
-	summary_num(j, "re", config_re(c));
-	summary_num(j, "d_over_dx", c->d_over_dx);
-	summary_num(j, "dt_s", s->dt);
-	summary_num(j, "dt_over_d_u", s->dt / du);
-	summary_int(j, "steps", s->step);
-	summary_num(j, "t_end_s", sim_time(s));
-	summary_num(j, "t_end_over_d_u", sim_time(s) / du);
-	summary_num(j, "wall_s", wall);
-	summary_int(j, "threads", omp_get_max_threads());
-	summary_str(j, "commit", MPSFLOW_COMMIT);
-	summary_str(j, "build_type", MPSFLOW_BUILD_TYPE);
-	summary_str(j, "command", o->command ? o->command : "");
-	summary_int(j, "exit_code", mps_exit_code(rc));
-	summary_str(j, "exit_reason", reason_of(rc));
-	summary_str(j, "message", rc == MPS_OK ? "" : s->fail_message);
-	summary_str(j, "restarted_from", o->restart ? o->restart : "");
-	summary_int(j, "steps_this_run", steps_here);
-	summary_num(j, "steps_per_s", wall > 0.0 ? (double)steps_here / wall : 0.0);
-	summary_int(j, "particles_capacity", (long long)s->p->capacity);
-	summary_int(j, "fluid_final", (long long)s->diag.n_fluid);
-	summary_int(j, "inflow_column", (long long)s->geo.n_col);
-	summary_num(j, "nd_dev_mean_final", s->diag.nd_dev_mean);
-	summary_num(j, "ppe_iterations_mean", steps_here ? ppe_it_sum / (double)steps_here : 0.0);
-	summary_int(j, "collisions_total", s->collisions_total);
-	summary_int(j, "escapes_total", s->escapes_total);
+	struct summary j;
+	summary_init(&j);
+	summary_str(&j, "case", c->name);
+	summary_num(&j, "re", config_re(c));
+	summary_num(&j, "d_over_dx", c->d_over_dx);
+	summary_num(&j, "dt_s", s->dt);
+	summary_num(&j, "dt_over_d_u", s->dt / du);
+	summary_int(&j, "steps", s->step);
+	summary_num(&j, "t_end_s", sim_time(s));
+	summary_num(&j, "t_end_over_d_u", sim_time(s) / du);
+	summary_num(&j, "wall_s", wall);
+	summary_int(&j, "threads", omp_get_max_threads());
+	summary_str(&j, "commit", MPSFLOW_COMMIT);
+	summary_str(&j, "build_type", MPSFLOW_BUILD_TYPE);
+	summary_str(&j, "command", o->command ? o->command : "");
+	summary_int(&j, "exit_code", mps_exit_code(rc));
+	summary_str(&j, "exit_reason", reason_of(rc));
+	summary_str(&j, "message", rc == MPS_OK ? "" : s->fail_message);
+	summary_str(&j, "restarted_from", o->restart ? o->restart : "");
+	summary_int(&j, "steps_this_run", steps_here);
+	summary_num(&j, "steps_per_s", wall > 0.0 ? (double)steps_here / wall : 0.0);
+	summary_int(&j, "particles_capacity", (long long)s->p->capacity);
+	summary_int(&j, "fluid_final", (long long)s->diag.n_fluid);
+	summary_int(&j, "inflow_column", (long long)s->geo.n_col);
+	summary_num(&j, "nd_dev_mean_final", s->diag.nd_dev_mean);
+	summary_num(&j, "ppe_iterations_mean", steps_here ? ppe_it_sum / (double)steps_here : 0.0);
+	summary_int(&j, "collisions_total", s->collisions_total);
+	summary_int(&j, "escapes_total", s->escapes_total);
+	char path[4096];
+	snprintf(path, sizeof path, "%s/summary.json", dir);
+	if (summary_write(&j, path) != MPS_OK)
+		fprintf(stderr, "%s: could not write the summary\n", path);
 }
 
 enum mps_status run_case(const struct config *cfg, const struct run_options *o, FILE *err)
@@ -321,7 +336,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	}
 	char path[4096];
 	/* in-situ only (snapshot_interval = 0): no snapshots folder either */
-	snprintf(path, sizeof path, "%s%s", dir, every(cfg->snapshot_interval, s->dt) ? "/snapshots" : "");
+	snprintf(path, sizeof path, "%s%s", dir,
+		 every(cfg->snapshot_interval, s->dt) ? "/snapshots" : "");
 	if ((rc = mkdir_p(path)) != MPS_OK || (rc = write_resolved_config(dir, cfg)) != MPS_OK)
 		goto done;
 	snprintf(path, sizeof path, "%s/diagnostics.csv", dir);
@@ -425,19 +441,16 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	if (!o->quiet)
 		progress(s, stop, t0, step0, tty, 1);
 	fflush(diag);
-	struct summary j;
-	summary_init(&j);
-	summarise(&j, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
 #ifdef MPSFLOW_HAVE_CATALYST
-	if (cat) {
+	if (cat)
 		catalyst_finalize(cat);
-		insitu_summary(&j, cat, cfg, wall_now() - t_insitu0);
-	}
+#endif
+	summarise(dir, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cat)
+		insitu_summary(dir, cat, cfg, wall_now() - t_insitu0);
 #endif
 	(void)t_insitu0;
-	snprintf(path, sizeof path, "%s/summary.json", dir);
-	if (summary_write(&j, path) != MPS_OK)
-		fprintf(stderr, "%s: could not write the summary\n", path);
 	if (forces) {
 		/* force statistics need a record of some length; a short one is left out */
 		fclose(forces);
