@@ -31,8 +31,9 @@ vorticity: RUN is a square-cylinder run to about 1 D/U with pipelines/vorticity.
 streamlines: catalyst/streamlines/*.pvtp after step 0 hold at least MIN_LINES polylines
   with finite points inside the grid's window; with a body, some line passes within D of
   the body's rear face on each side.
-images: every PNG of RUN has the size its script sets and at least 5 % of its pixels
-  differ from the white background; the last vorticity and particle images of RUN (the
+images: every PNG of RUN and CHANNEL_RUN has the size its script sets and at least 5 % of
+  its pixels differ from the white background (more than 8 levels in some channel; the
+  streamline image at step 0, from rest, has no lines); the last vorticity and particle images of RUN (the
   wake) differ from CHANNEL_RUN's (a uniform channel, same step) in at least 2 % of the
   pixels by more than 32 levels in some channel.
 insitu: RUN was in-situ only (snapshot_interval = 0): no snapshots/ folder and no
@@ -230,18 +231,23 @@ def png(path):
 
 
 def check_images(run, channel):
-    for name, (w, h) in IMAGE_SIZES.items():
-        files = sorted(glob.glob(os.path.join(run, "catalyst/%s/%s_*.png" % (name, name))),
-                       key=step_of)
-        if not check(len(files) >= 1, "%s: %d PNG images" % (name, len(files))):
-            continue
-        for path in files:
-            a = png(path)
-            size_ok = a.shape[:2] == (h, w)
-            nonwhite = float((np.abs(a - 255).max(axis=2) > 8).mean())
-            ok = size_ok and (nonwhite >= 0.05 or step_of(path) == 0 and name == "streamlines")
-            check(ok, "%s: %dx%d (want %dx%d), %.1f %% not background" %
-                  (os.path.relpath(path, run), a.shape[1], a.shape[0], w, h, 100 * nonwhite))
+    for folder in (run, channel):
+        for name, (w, h) in IMAGE_SIZES.items():
+            files = sorted(glob.glob(os.path.join(folder, "catalyst/%s/%s_*.png" % (name, name))),
+                           key=step_of)
+            if folder == channel and not files:
+                continue  # the channel runs only some of the pipelines
+            if not check(len(files) >= 1, "%s: %d PNG images" % (name, len(files))):
+                continue
+            for path in files:
+                a = png(path)
+                size_ok = a.shape[:2] == (h, w)
+                nonwhite = float((np.abs(a - 255).max(axis=2) > 8).mean())
+                # streamlines start from rest: no lines at step 0
+                ok = size_ok and (nonwhite >= 0.05 or step_of(path) == 0 and name == "streamlines")
+                check(ok, "%s: %dx%d (want %dx%d), %.1f %% not background" %
+                      (os.path.relpath(path, os.path.dirname(folder)), a.shape[1], a.shape[0],
+                       w, h, 100 * nonwhite))
     for name in ("vorticity", "particles"):
         wake = sorted(glob.glob(os.path.join(run, "catalyst/%s/%s_*.png" % (name, name))),
                       key=step_of)
