@@ -13,7 +13,7 @@
 static const char USAGE[] =
 	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"
 	"                        [--restart CHECKPOINT] [--quiet] [--catalyst SCRIPT]...\n"
-	"       mpsflow check CASE [--set SECTION.KEY=VALUE]...\n"
+	"       mpsflow check CASE [--set SECTION.KEY=VALUE]... [--catalyst SCRIPT]...\n"
 	"       mpsflow check --keys [--markdown]\n"
 	"       mpsflow summarize DIR\n"
 	"       mpsflow --help | --version\n"
