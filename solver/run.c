@@ -20,6 +20,9 @@
 #include "sim.h"
 #include "summarize.h"
 #include "summary.h"
+#ifdef MPSFLOW_HAVE_CATALYST
+#include "catalyst.h"
+#endif
 
 static volatile sig_atomic_t stop_signal;
 static void on_signal(int sig) { stop_signal = sig; }
@@ -167,6 +170,87 @@ static enum mps_status write_resolved_config(const char *dir, const struct confi
 	return rc;
 }
 
+#ifdef MPSFLOW_HAVE_CATALYST
+/* Start the case's pipelines (config.h struct config_pipeline), extracts in DIR/catalyst. */
+static enum mps_status insitu_start(const char *dir, const struct sim *s, struct catalyst **cat,
+				    FILE *err)
+{
+	const struct config *c = &s->cfg;
+	struct catalyst_spec specs[MPS_CONFIG_MAX_PIPELINES];
+	char out[4096];
+
+	for (int k = 0; k < c->n_pipelines; k++)
+		specs[k] = (struct catalyst_spec){ .name = c->pipelines[k].name,
+						   .script = c->pipelines[k].script_path,
+						   .every = every(c->pipelines[k].interval, s->dt) };
+	const struct catalyst_case info = { .dx = s->geo.dx, .d = c->d, .u_ref = c->u,
+					    .centre_x = c->centre_x, .centre_y = c->centre_y,
+					    .length = c->length, .height = c->height,
+					    .body = c->body == MPS_BODY_SQUARE };
+	snprintf(out, sizeof out, "%s/catalyst", dir);
+	return catalyst_create(specs, (size_t)c->n_pipelines, out, s->p->capacity, &info, cat,
+			       err);
+}
+
+/* The pipelines due at this step; a Python error stops the run if catalyst.on_error says. */
+static enum mps_status insitu_step(struct catalyst *cat, struct sim *s, FILE *err)
+{
+	int failed = 0;
+	enum mps_status rc = catalyst_execute(cat, s->step, sim_time(s), s->p, &failed, err);
+	if (rc == MPS_OK && failed && s->cfg.catalyst_on_error == MPS_CATALYST_STOP) {
+		snprintf(s->fail_message, sizeof s->fail_message,
+			 "a Catalyst pipeline failed at step %ld (catalyst.on_error = stop)", s->step);
+		fprintf(err, "mpsflow: %s\n", s->fail_message);
+		rc = MPS_ERR_INPUT;
+	}
+	return rc;
+}
+
+/* Cost of the in-situ pipelines, all of it, per call and per pipeline (docs/outputs.md),
+ * added to DIR/summary.json; wall: s since Catalyst started. */
+static void insitu_summary(const char *dir, const struct catalyst *cat, const struct config *c,
+			   double wall)
+{
+	const struct catalyst_cost k = catalyst_cost(cat);
+	char path[4096];
+	struct summary summary, *j = &summary;
+	snprintf(path, sizeof path, "%s/summary.json", dir);
+	if (summary_load(j, path, NULL) != MPS_OK) {
+		fprintf(stderr, "%s: could not read the summary back\n", path);
+		return;
+	}
+	const double total = k.init_s + k.execute_s + k.finalize_s;
+	summary_int(j, "catalyst_pipelines", c->n_pipelines);
+	summary_num(j, "catalyst_seconds", total);
+	summary_num(j, "catalyst_init_s", k.init_s);
+	summary_num(j, "catalyst_execute_s", k.execute_s);
+	summary_num(j, "catalyst_finalize_s", k.finalize_s);
+	summary_int(j, "catalyst_calls", k.calls);
+	summary_num(j, "catalyst_seconds_per_call", k.calls ? k.execute_s / (double)k.calls : 0.0);
+	summary_num(j, "catalyst_fraction", wall > 0.0 ? total / wall : 0.0);
+	summary_int(j, "catalyst_errors", k.errors);
+	for (int p = 0; p < c->n_pipelines; p++) {
+		const char *name = c->pipelines[p].name;
+		char key[96];
+		double sec, first;
+		long calls;
+		catalyst_pipeline_cost(cat, (size_t)p, &sec, &first, &calls);
+		snprintf(key, sizeof key, "catalyst_%s_seconds", name);
+		summary_num(j, key, sec);
+		snprintf(key, sizeof key, "catalyst_%s_calls", name);
+		summary_int(j, key, calls);
+		snprintf(key, sizeof key, "catalyst_%s_seconds_per_call", name);
+		summary_num(j, key, calls ? sec / (double)calls : 0.0);
+		snprintf(key, sizeof key, "catalyst_%s_first_call_s", name);
+		summary_num(j, key, first);
+		snprintf(key, sizeof key, "catalyst_%s_later_seconds_per_call", name);
+		summary_num(j, key, calls > 1 ? (sec - first) / (double)(calls - 1) : 0.0);
+	}
+	if (summary_write(j, path) != MPS_OK)
+		fprintf(stderr, "%s: could not write the summary\n", path);
+}
+#endif
+
 static void summarise(const char *dir, const struct sim *s, const struct run_options *o,
 		      enum mps_status rc, double wall, long steps_here, double ppe_it_sum)
 {
@@ -214,6 +298,9 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	struct means *means = NULL;
 	void *mstate = NULL;
 	size_t mbytes = 0;
+#ifdef MPSFLOW_HAVE_CATALYST
+	struct catalyst *cat = NULL;
+#endif
 	enum mps_status rc = sim_create(cfg, &s, err);
 	if (rc != MPS_OK)
 		return rc;
@@ -248,7 +335,9 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		se.n = se.cap = n;
 	}
 	char path[4096];
-	snprintf(path, sizeof path, "%s/snapshots", dir);
+	/* in-situ only (snapshot_interval = 0): no snapshots folder either */
+	snprintf(path, sizeof path, "%s%s", dir,
+		 every(cfg->snapshot_interval, s->dt) ? "/snapshots" : "");
 	if ((rc = mkdir_p(path)) != MPS_OK || (rc = write_resolved_config(dir, cfg)) != MPS_OK)
 		goto done;
 	snprintf(path, sizeof path, "%s/diagnostics.csv", dir);
@@ -267,6 +356,11 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		goto done;
 	if (o->restart && (rc = write_series(dir, &se, s->dt)) != MPS_OK)
 		goto done;
+	const double t_insitu0 = wall_now();
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cfg->n_pipelines && (rc = insitu_start(dir, s, &cat, err)) != MPS_OK)
+		goto done;
+#endif
 
 	stop_signal = 0;
 	struct sigaction sa = {0};
@@ -279,7 +373,12 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	double last_print = t0, ppe_sum = 0.0;
 	char ckpt[4096];
 	snprintf(ckpt, sizeof ckpt, "%s/checkpoint.bin", dir);
-	while (s->step < stop) {
+	int insitu_stop = 0; /* a pipeline failed with catalyst.on_error = stop */
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cat && !o->restart && (rc = insitu_step(cat, s, err)) != MPS_OK)
+		insitu_stop = rc == MPS_ERR_INPUT;
+#endif
+	while (rc == MPS_OK && s->step < stop) {
 		rc = sim_step(s);
 		if (rc != MPS_OK) {
 			fprintf(err, "mpsflow: %s\n", s->fail_message);
@@ -297,6 +396,12 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 			forces_row(forces, s->step, sim_time(s), &s->force);
 		if (snap_every && s->step % snap_every == 0 && (rc = snapshot(dir, s, &se)) != MPS_OK)
 			break;
+#ifdef MPSFLOW_HAVE_CATALYST
+		if (cat && (rc = insitu_step(cat, s, err)) != MPS_OK) {
+			insitu_stop = rc == MPS_ERR_INPUT;
+			break;
+		}
+#endif
 		if (ckpt_every && s->step % ckpt_every == 0) {
 			fflush(diag);
 			if (forces)
@@ -328,11 +433,24 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	if (rc == MPS_OK) {
 		fflush(diag);
 		rc = save_state(ckpt, dir, s, &se, means, mstate);
+	} else if (insitu_stop) { /* a stopped pipeline loses no solver output */
+		fflush(diag);
+		if (save_state(ckpt, dir, s, &se, means, mstate) == MPS_OK)
+			fprintf(err, "mpsflow: checkpoint written to %s at step %ld\n", ckpt, s->step);
 	}
 	if (!o->quiet)
 		progress(s, stop, t0, step0, tty, 1);
 	fflush(diag);
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cat)
+		catalyst_finalize(cat);
+#endif
 	summarise(dir, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
+#ifdef MPSFLOW_HAVE_CATALYST
+	if (cat)
+		insitu_summary(dir, cat, cfg, wall_now() - t_insitu0);
+#endif
+	(void)t_insitu0;
 	if (forces) {
 		/* force statistics need a record of some length; a short one is left out */
 		fclose(forces);
@@ -344,6 +462,9 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	signal(SIGINT, SIG_DFL);
 	signal(SIGTERM, SIG_DFL);
 done:
+#ifdef MPSFLOW_HAVE_CATALYST
+	catalyst_destroy(&cat);
+#endif
 	if (diag)
 		fclose(diag);
 	if (forces)
@@ -405,6 +526,12 @@ enum mps_status run_check(const struct config *cfg, FILE *out, FILE *err)
 		(double)s->p->capacity * (9 * 8 + 8 + 3) / 1e6);
 	fprintf(out, ";   diagnostics.csv: one row per step, about %.1f MB per run\n",
 		(double)steps * 230.0 / 1e6);
+	for (int k = 0; k < cfg->n_pipelines; k++) {
+		const struct config_pipeline *pl = &cfg->pipelines[k];
+		long pe = every(pl->interval, s->dt);
+		fprintf(out, ";   in-situ pipeline '%s' every %ld steps (%ld calls): %s\n", pl->name,
+			pe, steps / pe + 1, pl->script_path);
+	}
 	sim_destroy(&s);
 	return MPS_OK;
 }
