@@ -190,7 +190,7 @@ static const struct key keys[] = {
 	KEY("mps", "shift_max_over_dx", K_REAL, shift_max_over_dx, "-", "0.1",
 	    "largest shift of a particle in one step / dx", OC(0, 0.5)),
 
-	KEY("solver", "ppe_solver", K_WORD, ppe_solver, "-", "cg_ic0",
+	KEY("solver", "ppe_solver", K_WORD, ppe_solver, "-", "cg_amg",
 	    "PPE solver: CG with Jacobi, IC(0) or aggregation-AMG preconditioner, or CHOLMOD (direct)",
 	    .words = ppe_words),
 	KEY("solver", "ppe_tol", K_REAL, ppe_tol, "-", "1e-8",

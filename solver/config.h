@@ -106,7 +106,7 @@ struct config {
 	double shift_max_over_dx;  /* cap of one step's shift / dx, default 0.1 */
 
 	/* [solver] */
-	enum mps_ppe_solver ppe_solver; /* cg_jacobi | cg_ic0 | cholmod, default cg_ic0 */
+	enum mps_ppe_solver ppe_solver; /* cg_jacobi | cg_ic0 | cholmod | cg_amg, default cg_amg */
 	double ppe_tol;            /* relative residual ||b-Ax||/||b||, default 1e-8 */
 	int ppe_max_iter;          /* default 5000 */
 	double eps_rel;            /* relative diagonal shift, default 0 */

@@ -18,6 +18,9 @@
 #   shedding   the coarse Re = 200 square sheds (tests/check_wake.py shedding): a shortened
 #              domain (16 D x 8 D, body at (5 D, 4 D), blockage 1/8), D/dx = 8, CFL 0.2,
 #              60 D/U with the standard kick at 5 D/U
+#   regression 40 steps of the shortened cylinder case (default PPE solver) against
+#              tests/reference/regression-forces.csv (made before the performance work),
+#              within 20 ppe_tol max|Cd| (tests/check_regression.py)
 #   steady     its Re = 40 twin, the same domain, length and kick, settles (check_wake.py
 #              steady); both check the summary that `mpsflow summarize` rewrites
 #   no_catalyst  (a build without -DMPSFLOW_CATALYST) --catalyst and [catalyst.NAME]
@@ -42,10 +45,18 @@ json_val() { sed -n "s/^  \"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p" "
 # the cylinder tests' shortened domain (stated in the header above)
 short_body=(--set geometry.length=1.6 --set geometry.height=0.8 --set geometry.centre_x=0.5
 	    --set geometry.centre_y=0.4 --set geometry.d_over_dx=8 --set time.cfl=0.2
-	    --set solver.ppe_solver=cg_amg --set output.snapshot_interval=0
-	    --set output.checkpoint_interval=0 --quiet)
+	    --set output.snapshot_interval=0 --set output.checkpoint_interval=0 --quiet)
 
 case $name in
+regression)
+	out=$work/regression
+	"$bin" run "$src/cases/square-re200-d10.ini" "${short_body[@]}" --steps 40 \
+		--out "$out" >/dev/null
+	expect "[ $? -eq 0 ]" "40 steps exit 0"
+	/usr/bin/python3 "$src/tests/check_regression.py" "$src/tests/reference/regression-forces.csv" \
+		"$out" 1e-8
+	expect "[ $? -eq 0 ]" "forces as the reference"
+	;;
 shedding|steady)
 	if [ "$name" = shedding ]; then re=200 t_end=3000; else re=40 t_end=15000; fi
 	out=$work/$name

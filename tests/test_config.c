@@ -392,7 +392,7 @@ static void test_defaults(void)
 		      c.divergence == MPS_DIV_PLAIN && same(c.shift_coefficient, 0) &&
 		      same(c.shift_max_over_dx, 0.1),
 	      "default mps");
-	CHECK(c.ppe_solver == MPS_PPE_CG_IC0 && same(c.ppe_tol, 1e-8) && c.ppe_max_iter == 5000 &&
+	CHECK(c.ppe_solver == MPS_PPE_CG_AMG && same(c.ppe_tol, 1e-8) && c.ppe_max_iter == 5000 &&
 		      same(c.eps_rel, 0),
 	      "default solver");
 	CHECK(same(c.max_velocity_over_u, 20) && same(c.min_density_ratio, 0.3) &&
