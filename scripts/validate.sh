@@ -7,6 +7,15 @@
 #   every 0.5 D/U; time-mean u at x/D = 7, 9, 12, 17, 22 over 10-20 D/U must be within
 #   0.5 % of U across the channel, the fluid count steady within one inflow column and the
 #   mean number-density deviation below 1 % (scripts/channel_profile.py). Exit 1 otherwise.
+#
+# usage: scripts/validate.sh square RE D_OVER_DX T_END_D_U
+#   The paper's square cylinder (cases/square-re<RE>-d10.ini at D/dx = D_OVER_DX) at CFL 0.2,
+#   without particle snapshots, to T_END_D_U (time means from half of it); resumes from its
+#   checkpoint (FRESH=1 starts over). Then `mpsflow summarize`, and the small results into
+#   results/square-re<RE>/d<NN>/: summary.json, forces.csv.gz (every step), lift_spectrum.csv
+#   (shedding runs),
+#   centreline.csv, surface_pressure.csv. Cost at D/dx = 10: about 5-13 s per D/U on one
+#   core of the 2-core machine; D/dx = 15 about 2.5 times that (docs/validation.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-channel}
@@ -46,8 +55,31 @@ PY
 	done
 	exit $status
 	;;
+square)
+	[ $# -eq 3 ] || { echo "usage: scripts/validate.sh square RE D_OVER_DX T_END_D_U" >&2; exit 2; }
+	re=$1 d=$2 tend=$3
+	run=runs/validation/square-re$re-d$d
+	res=results/square-re$re/d$d
+	case_file=cases/square-re$re-d10.ini
+	# t_end in s from D/U of the case (D and U from check's resolved case)
+	du=$(build/solver/mpsflow check "$case_file" | awk '$1=="d"{d=$3} $1=="u"{u=$3} END{print d/u}')
+	t_end=$(awk -v a="$tend" -v b="$du" 'BEGIN{printf "%.10g", a*b}')
+	cmd="build/solver/mpsflow run $case_file --set geometry.d_over_dx=$d --set case.name=square-re$re-d$d --set time.cfl=0.2 --set time.t_end=$t_end --set output.snapshot_interval=0 --out $run --quiet"
+	if [ -f "$run/checkpoint.bin" ] && [ "${FRESH:-0}" != 1 ]; then
+		cmd="$cmd --restart $run/checkpoint.bin"
+	fi
+	echo "$cmd"
+	$cmd
+	build/solver/mpsflow summarize "$run"
+	mkdir -p "$res"
+	for f in summary.json lift_spectrum.csv centreline.csv surface_pressure.csv; do
+		[ -f "$run/$f" ] && cp "$run/$f" "$res/"   # no spectrum for a steady run
+	done
+	gzip -9 -n -c "$run/forces.csv" > "$res/forces.csv.gz"
+	du -sh "$res"
+	;;
 *)
-	echo "usage: scripts/validate.sh channel [D_OVER_DX...]" >&2
+	echo "usage: scripts/validate.sh channel [D_OVER_DX...] | square RE D_OVER_DX T_END_D_U" >&2
 	exit 2
 	;;
 esac
