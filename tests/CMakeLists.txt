@@ -46,7 +46,8 @@ if(MPSFLOW_CATALYST)
     add_test(NAME catalyst_${t}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/catalyst_tests.sh ${t}
                      $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${MPS_CATALYST_WORK})
-    set_tests_properties(catalyst_${t} PROPERTIES LABELS "integration;catalyst" TIMEOUT 300)
+    set_tests_properties(catalyst_${t} PROPERTIES LABELS "integration;catalyst" TIMEOUT 300
+                         RESOURCE_LOCK xvfb)
   endforeach()
   set_tests_properties(catalyst_wake PROPERTIES FIXTURES_SETUP catalyst_wake_run)
   set_tests_properties(catalyst_channel PROPERTIES FIXTURES_REQUIRED catalyst_wake_run)

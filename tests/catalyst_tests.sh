@@ -27,7 +27,28 @@ expect() { if eval "$1"; then ok "$2"; else bad "$2"; fi; }
 finish() { echo "$passes passed, $fails failed"; [ "$fails" -eq 0 ]; exit $?; }
 json_val() { sed -n "s/^  \"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p" "$1"; }
 check() { /usr/bin/python3 "$src/tests/catalyst_check.py" "$@" || fails=$((fails + 1)); }
-xrun() { xvfb-run -a -s "-screen 0 1280x1024x24" "$@"; }
+# Under load a fresh Xvfb sometimes refuses the first connection ("bad X server connection",
+# the run aborts at its first render; measured on this machine with xvfb-run and with Xvfb
+# started by hand, one start in three to five while other jobs ran): xrun retries such a
+# start up to three times. ctest also runs these tests one at a time (RESOURCE_LOCK).
+xrun() {
+	local try log rc=1
+	for try in 1 2 3; do
+		log=$(mktemp)
+		xvfb-run -a -s "-screen 0 1280x1024x24" "$@" 2>"$log"
+		rc=$?
+		if [ $rc -ne 0 ] && grep -q "bad X server connection" "$log"; then
+			echo "xrun: the X server refused the connection (try $try of 3)" >&2
+			rm -f "$log"
+			sleep 2
+			continue
+		fi
+		cat "$log" >&2
+		rm -f "$log"
+		return $rc
+	done
+	return $rc
+}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 mkdir -p "$work"
 pl=$src/pipelines
