@@ -1,7 +1,9 @@
 /* summarize.c - force statistics into summary.json (see summarize.h, docs/statistics.md). */
 #include "summarize.h"
 
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -63,6 +65,12 @@ enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
 	if (st.spectrum.n && (rc = write_spectrum(dir, &st.spectrum)) != MPS_OK) {
 		force_stats_free(&st);
 		return rc;
+	}
+	if (!st.spectrum.n) { /* steady: a spectrum left by an earlier summary is stale */
+		snprintf(path, sizeof path, "%s/lift_spectrum.csv", dir);
+		if (remove(path) != 0 && errno != ENOENT)
+			fprintf(err, "%s: cannot remove the stale spectrum: %s\n", path,
+				strerror(errno));
 	}
 	struct summary j;
 	snprintf(path, sizeof path, "%s/summary.json", dir);
