@@ -292,7 +292,6 @@ static void correct(struct sim *s)
 	}
 }
 
-/* Step 13: diagnostics and the failure checks. */
 /* Step 11: Fickian particle shifting (design note section 6.1, Lind et al. 2012). The
  * concentration gradient counts fluid and wall particles alike, so walls repel:
  *     grad C_i = d/n0_g sum_j (r_j - r_i) W(r_ij; re_g) / |r_ij|^2,
@@ -363,6 +362,7 @@ static void shift(struct sim *s)
 	}
 }
 
+/* Step 13: diagnostics and the failure checks. */
 static enum mps_status check_and_measure(struct sim *s)
 {
 	struct particles *p = s->p;
@@ -551,7 +551,8 @@ enum mps_status sim_step(struct sim *s)
 		if (p->type[i] == MPS_FLUID)
 			s->us[i] = p->u[i], s->vs[i] = p->v[i];
 	op_divergence(p, s->nb, s->re_g, s->n0_g,
-		      (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, corrected, s->us, s->vs, s->div);
+		      (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, corrected, s->us, s->vs,
+		      s->div);
 	t1 = now_s(), d->t_boundary = t1 - t0;
 
 	/* Step 13 */

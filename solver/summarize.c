@@ -18,7 +18,8 @@ static const char *const stats_keys[] = {
 	"n_periods", "cd_mean", "cd_first_half", "cd_second_half", "cd_pressure_mean",
 	"cd_viscous_mean", "cl_rms", "cl_rms_filtered", "cl_filter_cutoff_f_d_over_u",
 	"st_zero_crossing", "st_welch", "shedding_start_over_d_u", "cd_slope_per_d_u",
-	"cl_rms_last_10_d_u", "cl_rms_last_10_d_u_filtered", "recirculation_length_over_d", "cp_mean_face_a", "cp_mean_face_b",
+	"cl_rms_last_10_d_u", "cl_rms_last_10_d_u_filtered", "recirculation_length_over_d",
+	"cp_mean_face_a", "cp_mean_face_b",
 	"cp_mean_face_c", "cp_mean_face_d", "cp_reference_pa", NULL};
 
 static enum mps_status write_spectrum(const char *dir, const struct stats_spectrum *sp)

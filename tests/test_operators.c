@@ -343,9 +343,9 @@ static void check_masks(struct particles *p)
  * on any stencil it can invert: on the +/-0.1 l0 and +/-0.3 l0 perturbed lattices, at every
  * interior particle, and (at 0.1 l0) at edge particles whose stencil is one-sided (a half
  * neighbourhood: the moment matrix is still invertible there; at 0.3 l0 some of them fall
- * below the determinant 1/4 and take the plain form, by design). Tolerance 1e-10 of a1 + a4 (round-off of
- * the differences, as above). The plain form misses it by far more (> 1e-3 at 0.1 l0), so
- * the check is not met by construction. */
+ * below the determinant 1/4 and take the plain form, by design). Tolerance 1e-10 of a1 + a4
+ * (round-off of the differences, as above). The plain form misses it by far more (> 1e-3 at
+ * 0.1 l0), so the check is not met by construction. */
 static void check_corrected(struct particles *p)
 {
 	static double f[NP], u[NP], v[NP], q[NP], div[NP], plain[NP];
