@@ -92,6 +92,10 @@ surface = ExtractSurface(registrationName='surface', Input=speed)
 vtp = CreateExtractor('VTP', surface, registrationName='vtp')
 vtp.Trigger = 'TimeStep'
 vtp.Writer.FileName = EXTRACT_VTP
+# inline base64 (DataMode Binary), not an appended block: with Debian 12's current libexpat
+# (2.5.0-1+deb12u5) VTK's XML readers fail on appended data, raw ("not well-formed (invalid
+# token)") and base64 ("junk after document element") alike; measured (docs/insitu.md)
+vtp.Writer.DataMode = 'Binary'
 
 # ---- image (needs an X display: without one ParaView's render view aborts the process) ---
 RENDER = bool(os.environ.get('DISPLAY'))

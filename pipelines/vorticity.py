@@ -95,6 +95,10 @@ fields.PointDataArrays = ['velocity', 'omega', 'omega_d_over_u']
 vti = CreateExtractor('VTI', fields, registrationName='vti')
 vti.Trigger = 'TimeStep'
 vti.Writer.FileName = EXTRACT_VTI
+# inline base64 (DataMode Binary), not an appended block: with Debian 12's current libexpat
+# (2.5.0-1+deb12u5) VTK's XML readers fail on appended data, raw ("not well-formed (invalid
+# token)") and base64 ("junk after document element") alike; measured (docs/insitu.md)
+vti.Writer.DataMode = 'Binary'
 
 # ---- image (needs an X display: without one ParaView's render view aborts the process) ---
 RENDER = bool(os.environ.get('DISPLAY'))

@@ -30,8 +30,9 @@ fluid=$(printf '%s\n' "$check" | sed -n 's/^;   fluid \([0-9]*\),.*/\1/p')
 d=$(printf '%s\n' "$check" | sed -n 's/^d = \([^ ;]*\).*/\1/p')
 u=$(printf '%s\n' "$check" | sed -n 's/^u = \([^ ;]*\).*/\1/p')
 dt=$(printf '%s\n' "$check" | sed -n 's/.* dt = \([^ ]*\) s = .*D\/U$/\1/p')
-expect "[ -n '$fluid' ] && [ -n '$d' ] && [ -n '$u' ] && [ -n '$dt' ]" \
-	"check reports fluid $fluid, d $d, u $u, dt $dt"
+solver=$(printf '%s\n' "$check" | sed -n 's/^ppe_solver = \([^ ;]*\).*/\1/p')
+expect "[ -n '$fluid' ] && [ -n '$d' ] && [ -n '$u' ] && [ -n '$dt' ] && [ -n '$solver' ]" \
+	"check reports fluid $fluid, d $d, u $u, dt $dt, solver $solver"
 
 mkdir "$work/cwd"
 out=$(cd "$work/cwd" && "$bin" bench "$case_file" "${small[@]}" --steps 3 --warmup 1)
@@ -49,7 +50,7 @@ py_check() {
 	/usr/bin/python3 -c '
 import json, sys
 j = json.loads(sys.argv[1])
-fluid, d, u, dt, steps, warmup, start = sys.argv[2:9]
+fluid, d, u, dt, steps, warmup, start, solver = sys.argv[2:10]
 need = ["particles", "steps", "dt_over_d_u", "s_per_step", "s_per_d_u", "ppe_fraction",
         "ppe_iterations_mean", "peak_rss_mb", "threads", "ppe_solver", "d_over_dx", "commit"]
 missing = [k for k in need if k not in j]
@@ -67,7 +68,8 @@ assert abs(j["dt_over_d_u"] / (j["dt_s"] / du) - 1) < 1e-12, "dt_over_d_u"
 want = j["s_per_step"] * du / j["dt_s"]
 assert abs(j["s_per_d_u"] / want - 1) < 1e-9, "s_per_d_u %r != %r" % (j["s_per_d_u"], want)
 assert j["share_output"] == 0 and j["share_insitu"] == 0, "output and in-situ are 0"
-assert j["ppe_solver"] == "cg_ic0" and j["d_over_dx"] == 10, "solver, D/dx"
+assert j["ppe_solver"] == solver and j["d_over_dx"] == 10, "solver %s (check: %s), D/dx" % (
+    j["ppe_solver"], solver)
 if start == "checkpoint":
     t0 = 4 * j["dt_s"] / du
     assert abs(j["t_start_over_d_u"] / t0 - 1) < 1e-9, "t_start %r" % j["t_start_over_d_u"]
@@ -75,7 +77,7 @@ else:
     assert j["t_start_over_d_u"] == 0, "t_start"
 ' "$@"
 }
-err=$(py_check "$json" "$fluid" "$d" "$u" "$dt" 3 1 rest 2>&1)
+err=$(py_check "$json" "$fluid" "$d" "$u" "$dt" 3 1 rest "$solver" 2>&1)
 expect "[ $? -eq 0 ]" "JSON line: keys, particles, steps, shares, s_per_d_u ($err)"
 
 # from a checkpoint written by run after 4 steps
@@ -84,7 +86,7 @@ out=$("$bin" bench "$case_file" "${small[@]}" --restart "$work/r/checkpoint.bin"
 	--warmup 0)
 expect "[ $? -eq 0 ]" "bench from a checkpoint exits 0"
 expect "printf '%s\n' \"\$out\" | grep -q '^start: checkpoint'" "report names the checkpoint"
-err=$(py_check "$(printf '%s\n' "$out" | tail -n 1)" "$fluid" "$d" "$u" "$dt" 2 0 checkpoint 2>&1)
+err=$(py_check "$(printf '%s\n' "$out" | tail -n 1)" "$fluid" "$d" "$u" "$dt" 2 0 checkpoint "$solver" 2>&1)
 expect "[ $? -eq 0 ]" "JSON line from the checkpoint ($err)"
 
 for bad_args in "--steps 0" "--steps x" "--warmup -1" "--out $work/x" "--quiet" "--frobnicate"; do

@@ -16,7 +16,7 @@ from paraview import live
 from paraview.simple import *  # noqa: F401,F403
 
 port, out = int(sys.argv[1]), sys.argv[2]
-link = live.ConnectToCatalyst('localhost', port)
+link = live.ConnectToCatalyst('127.0.0.1', port)  # not 'localhost': a minimal root may lack /etc/hosts
 deadline = time.time() + 90
 src, points = None, 0
 while time.time() < deadline:

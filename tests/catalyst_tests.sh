@@ -144,7 +144,7 @@ live)
 		grep -q "Listening for primary Catalyst connection" "$out/client.log" && break
 		sleep 0.5
 	done
-	MPSFLOW_CATALYST_LIVE=1 MPSFLOW_CATALYST_LIVE_URL=localhost:$port \
+	MPSFLOW_CATALYST_LIVE=1 MPSFLOW_CATALYST_LIVE_URL=127.0.0.1:$port \
 		"$bin" run "$src/cases/channel-d10.ini" --set time.t_end=50 \
 		--set output.snapshot_interval=0 --set catalyst.interval=2.5 \
 		--catalyst "$src/tests/catalyst_live.py" --out "$out/run" --quiet 2>"$out/run.log"
