@@ -140,6 +140,24 @@ size_t sim_memory_bytes(const struct sim *s)
  * u~_j: fluid u_j; no-slip walls their mirror velocity (uw); slip walls and the piston are
  * skipped (no shear). Frozen outlet band: u* = (U, 0), the band's column velocity, which by
  * continuity is the inflow velocity. */
+/* The velocity neighbour j contributes to a viscous or velocity-gradient sum: its own for
+ * fluid, the no-slip mirror (s->uw, s->vw) for body walls and no-slip side walls; 0 (skip)
+ * for slip walls and the piston, which take no part in the velocity sums. */
+static inline int neighbour_velocity(const struct sim *s, uint32_t j, int noslip_side, double *u,
+				     double *v)
+{
+	const struct particles *p = s->p;
+	if (p->type[j] == MPS_FLUID) {
+		*u = p->u[j], *v = p->v[j];
+		return 1;
+	}
+	if ((p->wall[j] == MPS_WALL_SIDE && noslip_side) || p->wall[j] == MPS_WALL_BODY) {
+		*u = s->uw[j], *v = s->vw[j];
+		return 1;
+	}
+	return 0;
+}
+
 static void predict(struct sim *s, double U)
 {
 	struct particles *p = s->p;
@@ -170,14 +188,8 @@ static void predict(struct sim *s, double U)
 		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
 			uint32_t j = li[k];
 			double uj, vj;
-			if (p->type[j] == MPS_FLUID) {
-				uj = p->u[j], vj = p->v[j];
-			} else if ((p->wall[j] == MPS_WALL_SIDE && noslip_side) ||
-				   p->wall[j] == MPS_WALL_BODY) {
-				uj = s->uw[j], vj = s->vw[j];
-			} else {
+			if (!neighbour_velocity(s, j, noslip_side, &uj, &vj))
 				continue;
-			}
 			double ddx, ddy;
 			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
 			double r2 = ddx * ddx + ddy * ddy;
@@ -333,14 +345,8 @@ static void shift(struct sim *s)
 			double w = kernel_w(sqrt(r2), re) / r2;
 			cx += w * ddx, cy += w * ddy;
 			double uj, vj;
-			if (p->type[j] == MPS_FLUID) {
-				uj = p->u[j], vj = p->v[j];
-			} else if ((p->wall[j] == MPS_WALL_SIDE && noslip_side) ||
-				   p->wall[j] == MPS_WALL_BODY) {
-				uj = s->uw[j], vj = s->vw[j];
-			} else {
+			if (!neighbour_velocity(s, j, noslip_side, &uj, &vj))
 				continue;
-			}
 			uxx += w * (uj - p->u[i]) * ddx, uxy += w * (uj - p->u[i]) * ddy;
 			vxx += w * (vj - p->v[i]) * ddx, vxy += w * (vj - p->v[i]) * ddy;
 		}
