@@ -40,6 +40,7 @@
 #include "means.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -549,6 +550,20 @@ static enum mps_status write_grid(const struct means *m, const char *path)
 	return st;
 }
 
+/* Append printf-formatted text at text + *len within cap; false (nothing counted) if it
+ * does not fit. The CSV writers' one buffer rule. */
+static bool append(char *text, size_t cap, size_t *len, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	int k = vsnprintf(text + *len, cap - *len, fmt, ap);
+	va_end(ap);
+	if (k < 0 || (size_t)k >= cap - *len)
+		return false;
+	*len += (size_t)k;
+	return true;
+}
+
 static enum mps_status write_surface(const struct means *m, const struct sim *s, const char *path)
 {
 	const struct config *c = &s->cfg;
@@ -560,8 +575,8 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 	}
 	const double q = 0.5 * c->rho * c->u * c->u; /* Pa, dynamic pressure */
 	size_t len = 0;
-	int k = snprintf(
-		text, head,
+	if (!append(
+		text, head, &len,
 		"# time-mean pressure on the body's first wall layer; cp_mean = (p_mean_pa - "
 		"p_ref)/(0.5 rho U^2) with p_ref = output pressure mps.p_out = %.12g Pa, "
 		"rho = %.12g kg/m^3, U = %.12g m/s; window t = %.12g .. %.12g s, %lld samples; "
@@ -570,26 +585,22 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 		"corner (up A, then B, C, D); a corner belongs to the face that begins there\n"
 		"id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n",
 		c->p_out, c->rho, c->u, m->hdr->t_first, m->hdr->t_last,
-		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d);
-	if (k < 0 || (size_t)k >= head) {
+		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d)) {
 		free(text);
 		fprintf(stderr, "%s: header too long\n", path);
 		return MPS_ERR_SYSTEM;
 	}
-	len = (size_t)k;
 	for (size_t i = 0; i < m->ns; i++) {
 		struct means_surface_point pt;
 		means_surface_at(m, i, &pt);
 		const double cp = q > 0.0 ? (pt.p_mean - c->p_out) / q : NAN_D;
-		k = snprintf(text + len, cap - len, "%lld,%.17g,%.17g,%c,%.17g,%.17g,%.17g,%lld\n",
-			     (long long)pt.id, pt.x, pt.y, face_letter[pt.face & 3], pt.arc_over_d,
-			     pt.p_mean, cp, (long long)pt.samples);
-		if (k < 0 || (size_t)k >= cap - len) {
+		if (!append(text, cap, &len, "%lld,%.17g,%.17g,%c,%.17g,%.17g,%.17g,%lld\n",
+			    (long long)pt.id, pt.x, pt.y, face_letter[pt.face & 3], pt.arc_over_d,
+			    pt.p_mean, cp, (long long)pt.samples)) {
 			free(text);
 			fprintf(stderr, "%s: row %zu too long\n", path, i);
 			return MPS_ERR_SYSTEM;
 		}
-		len += (size_t)k;
 	}
 	enum mps_status st = io_write_text_atomic(path, text, len);
 	free(text);
@@ -616,13 +627,17 @@ static enum mps_status write_centreline(const struct means *m, const struct sim 
 		fprintf(stderr, "%s: out of memory\n", path);
 		return MPS_ERR_SYSTEM;
 	}
-	int k = snprintf(text, head,
-			 "# time-mean flow on y = centre_y = %.12g m (grid rows %zu and %zu, weights "
-			 "%.6g and %.6g); x_over_d = (x - centre_x)/D, rear face at 0.5; U = %.12g m/s; "
-			 "window t = %.12g .. %.12g s; NaN where a probe has no samples\n"
-			 "x_m,x_over_d,u_mean_over_u,v_mean_over_u,p_mean_pa,samples\n",
-			 c->centre_y, j0, j0 + 1, 1.0 - a, a, c->u, m->hdr->t_first, m->hdr->t_last);
-	size_t len = k > 0 ? (size_t)k : 0;
+	size_t len = 0;
+	if (!append(text, head, &len,
+		    "# time-mean flow on y = centre_y = %.12g m (grid rows %zu and %zu, weights "
+		    "%.6g and %.6g); x_over_d = (x - centre_x)/D, rear face at 0.5; U = %.12g m/s; "
+		    "window t = %.12g .. %.12g s; NaN where a probe has no samples\n"
+		    "x_m,x_over_d,u_mean_over_u,v_mean_over_u,p_mean_pa,samples\n",
+		    c->centre_y, j0, j0 + 1, 1.0 - a, a, c->u, m->hdr->t_first, m->hdr->t_last)) {
+		free(text);
+		fprintf(stderr, "%s: header too long\n", path);
+		return MPS_ERR_SYSTEM;
+	}
 	for (size_t i = 0; i < m->nx; i++) {
 		double f[3];
 		for (int q = 0; q < 3; q++)
@@ -630,15 +645,13 @@ static enum mps_status write_centreline(const struct means *m, const struct sim 
 			       a * means_value_at(m, (enum means_field)q, i, j0 + 1);
 		int64_t n0 = means_samples_at(m, i, j0), n1 = means_samples_at(m, i, j0 + 1);
 		const double x = m->x0 + (double)i * m->h;
-		k = snprintf(text + len, cap - len, "%.17g,%.17g,%.17g,%.17g,%.17g,%lld\n", x,
-			     (x - c->centre_x) / c->d, f[MEANS_U] / c->u, f[MEANS_V] / c->u,
-			     f[MEANS_P], (long long)(n0 < n1 ? n0 : n1));
-		if (k < 0 || (size_t)k >= cap - len) {
+		if (!append(text, cap, &len, "%.17g,%.17g,%.17g,%.17g,%.17g,%lld\n", x,
+			    (x - c->centre_x) / c->d, f[MEANS_U] / c->u, f[MEANS_V] / c->u,
+			    f[MEANS_P], (long long)(n0 < n1 ? n0 : n1))) {
 			free(text);
 			fprintf(stderr, "%s: row %zu too long\n", path, i);
 			return MPS_ERR_SYSTEM;
 		}
-		len += (size_t)k;
 	}
 	enum mps_status st = io_write_text_atomic(path, text, len);
 	free(text);
