@@ -197,6 +197,9 @@ static const struct key keys[] = {
 	    "relative residual ||b - Ax|| / ||b|| of the CG solvers", OC(0, 1e-2)),
 	KEY("solver", "ppe_max_iter", K_INT, ppe_max_iter, "-", "5000",
 	    "iteration limit of the CG solvers", CC(1, 1e6)),
+	KEY("solver", "reorder_interval", K_INT, reorder_interval, "steps", "20",
+	    "particles are stored in cell order every this many steps (counted from step 0); "
+	    "0 = never", CC(0, 1e6)),
 	KEY("solver", "eps_rel", K_REAL, eps_rel, "-", "0",
 	    "relative shift added to the PPE matrix diagonal", CC(0, 1e-2)),
 

@@ -31,7 +31,7 @@ enum mps_noslip { MPS_NOSLIP_MIRROR = 0, MPS_NOSLIP_ZERO = 1 };
 enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
 enum mps_catalyst_error { MPS_CATALYST_CONTINUE = 0, MPS_CATALYST_STOP = 1 };
 
-#define MPS_CONFIG_NKEYS 61    /* keys in the table (config.c checks it) */
+#define MPS_CONFIG_NKEYS 62    /* keys in the table (config.c checks it) */
 #define MPS_CONFIG_MAX_PIPELINES 8 /* [catalyst.NAME] sections and --catalyst scripts */
 
 /* One in-situ pipeline: a [catalyst.NAME] section, or a --catalyst SCRIPT option (NAME =
@@ -109,6 +109,7 @@ struct config {
 	enum mps_ppe_solver ppe_solver; /* cg_jacobi | cg_ic0 | cholmod | cg_amg, default cg_amg */
 	double ppe_tol;            /* relative residual ||b-Ax||/||b||, default 1e-8 */
 	int ppe_max_iter;          /* default 5000 */
+	int reorder_interval;      /* steps between cell-order reorders (0 = never), default 20 */
 	double eps_rel;            /* relative diagonal shift, default 0 */
 
 	/* [limits] failure criteria */

@@ -72,9 +72,11 @@ static double cell_w(const struct neighbours *nb, int axis)
 	return axis == 0 ? nb->box.lx / nb->ncx : nb->box.ly / nb->ncy;
 }
 
-enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p, size_t *worst)
+/* cell_of[] for every slot (UINT32_MAX for ghosts) and cell_start[] as the start of each
+ * cell's run in a stable counting sort; returns the number of active particles. */
+static size_t bin(struct neighbours *nb, const struct particles *p)
 {
-	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
+	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy, active = 0;
 	double wx = cell_w(nb, 0), wy = cell_w(nb, 1);
 	assert(p->count <= nb->capacity);
 	for (size_t c = 0; c <= ncell; c++)
@@ -89,9 +91,26 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 		uint32_t c = (uint32_t)cy * (uint32_t)nb->ncx + (uint32_t)cx;
 		nb->cell_of[i] = c;
 		nb->cell_start[c + 1]++;
+		active++;
 	}
 	for (size_t c = 0; c < ncell; c++)
 		nb->cell_start[c + 1] += nb->cell_start[c];
+	return active;
+}
+
+void neighbours_cell_order(struct neighbours *nb, const struct particles *p, uint32_t *perm)
+{
+	size_t ghost = bin(nb, p);
+	for (size_t i = 0; i < p->count; i++) {
+		uint32_t c = nb->cell_of[i];
+		perm[c == UINT32_MAX ? ghost++ : nb->cell_start[c]++] = (uint32_t)i;
+	}
+}
+
+enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p, size_t *worst)
+{
+	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
+	bin(nb, p);
 	/* Stable counting sort: items of a cell in increasing slot order. */
 	for (size_t i = 0; i < p->count; i++) {
 		uint32_t c = nb->cell_of[i];

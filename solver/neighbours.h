@@ -63,6 +63,12 @@ void neighbours_destroy(struct neighbours **nb);
 enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p,
 				 size_t *worst) MPS_MUST_CHECK;
 
+/* The cell order of the particles at their current positions: perm[k] = the slot that goes
+ * to slot k, cells in the grid's row-major order (y rows of x cells), slots ascending
+ * inside a cell, ghosts last. Uses the grid's own arrays as scratch: the lists and grid are
+ * invalid until the next neighbours_build. */
+void neighbours_cell_order(struct neighbours *nb, const struct particles *p, uint32_t *perm);
+
 /* Active particles within radius of (x, y) (radius <= cutoff), using the grid of the last
  * build; at most cap are written to out; returns how many there are. */
 size_t neighbours_query(const struct neighbours *nb, const struct particles *p, double x,

@@ -58,6 +58,27 @@ enum mps_status particles_add(struct particles *p, double x, double y, enum mps_
 	return MPS_OK;
 }
 
+#define PERMUTE(arr, T)                                         \
+	do {                                                    \
+		T *t_ = buf;                                    \
+		for (size_t k = 0; k < n; k++)                  \
+			t_[k] = (arr)[perm[k]];                 \
+		memcpy((arr), t_, n * sizeof(T));               \
+	} while (0)
+
+void particles_permute(struct particles *p, const uint32_t *perm, void *buf)
+{
+	size_t n = p->count;
+	double *reals[] = {p->x, p->y, p->u, p->v, p->p, p->n, p->nx, p->ny, p->depth};
+	uint8_t *bytes[] = {p->type, p->wall, p->out};
+	for (size_t a = 0; a < sizeof reals / sizeof reals[0]; a++)
+		PERMUTE(reals[a], double);
+	for (size_t a = 0; a < sizeof bytes / sizeof bytes[0]; a++)
+		PERMUTE(bytes[a], uint8_t);
+	PERMUTE(p->id, int64_t);
+}
+#undef PERMUTE
+
 size_t particles_count_type(const struct particles *p, enum mps_type type)
 {
 	size_t c = 0;

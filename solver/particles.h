@@ -2,8 +2,9 @@
  *
  * Every particle has a permanent id (0 .. capacity-1, never reused for another particle
  * while it lives; a ghost recycled by the inflow keeps its slot and id). Array positions
- * may change (a reorder permutes all arrays together), so per-type index lists are rebuilt
- * by particles_index() after any permutation. Ghosts (MPS_GHOST) take part in no sum. */
+ * change (particles_permute, the periodic cell-order reorder of sim_step, moves all arrays
+ * together): whatever keeps a slot across steps must find it again by id (means.c does).
+ * Ghosts (MPS_GHOST) take part in no sum. */
 #ifndef MPS_PARTICLES_H
 #define MPS_PARTICLES_H
 
@@ -47,6 +48,10 @@ void particles_destroy(struct particles **p);
 /* Append one particle; MPS_ERR_CAPACITY when full. *index receives its slot. */
 enum mps_status particles_add(struct particles *p, double x, double y, enum mps_type type,
 			      enum mps_wall_kind wall, size_t *index) MPS_MUST_CHECK;
+
+/* Permute slots 0 .. count-1: new slot k takes old slot perm[k] (perm a permutation of
+ * 0 .. count-1). buf: scratch of count * 8 bytes. */
+void particles_permute(struct particles *p, const uint32_t *perm, void *buf);
 
 /* Count particles of one type. */
 size_t particles_count_type(const struct particles *p, enum mps_type type);

@@ -93,7 +93,8 @@ enum mps_status sim_create(const struct config *cfg, struct sim **out, FILE *err
 	for (size_t k = 0; rc == MPS_OK && k < sizeof scr / sizeof scr[0]; k++)
 		if (!(*scr[k] = calloc(cap, sizeof(double))))
 			rc = MPS_ERR_SYSTEM;
-	if (rc == MPS_OK && !(s->role = calloc(cap, 1)))
+	if (rc == MPS_OK && (!(s->role = calloc(cap, 1)) || !(s->perm = calloc(cap, sizeof(uint32_t))) ||
+			     !(s->permute_buf = calloc(cap, 8))))
 		rc = MPS_ERR_SYSTEM;
 	if (rc != MPS_OK) {
 		sim_destroy(&s);
@@ -120,7 +121,7 @@ void sim_destroy(struct sim **ps)
 	free(s->geo.row_y);
 	free(s->us), free(s->vs), free(s->uw), free(s->vw), free(s->div), free(s->src);
 	free(s->gx), free(s->gy), free(s->du), free(s->dv), free(s->role);
-	free(s->fvx), free(s->fvy);
+	free(s->fvx), free(s->fvy), free(s->perm), free(s->permute_buf);
 	free(s);
 	*ps = NULL;
 }
@@ -129,7 +130,7 @@ size_t sim_memory_bytes(const struct sim *s)
 {
 	size_t cap = s->p->capacity, slots = s->nb->max_per;
 	size_t per = 9 * sizeof(double) + sizeof(int64_t) + 3; /* particles */
-	per += 10 * sizeof(double) + 1;                          /* scratch */
+	per += 12 * sizeof(double) + 1 + 4 + 8;                  /* scratch, permutation */
 	per += 4 * sizeof(uint32_t) + slots * sizeof(uint32_t);  /* neighbours */
 	per += (slots + 1) * (sizeof(uint32_t) + sizeof(double)) * (s->cfg.ppe_solver == MPS_PPE_CG_IC0 ? 2 : 1);
 	per += 8 * sizeof(double) + 2 * sizeof(uint32_t);        /* PPE vectors */
@@ -484,7 +485,14 @@ enum mps_status sim_step(struct sim *s)
 	s->fail_message[0] = 0;
 	s->fail_step = s->step + 1;
 
-	/* Step 0: neighbour lists at r^n, cut-off re_max + skin */
+	/* Step 0: every reorder_interval steps the particles go to cell order (sums then walk
+	 * memory in order; a developed wake has mixed them), then the neighbour lists at r^n,
+	 * cut-off re_max + skin. The step number alone decides, so a restart repeats it. No
+	 * slot-indexed state survives a step except in struct particles. */
+	if (s->cfg.reorder_interval > 0 && s->step % s->cfg.reorder_interval == 0) {
+		neighbours_cell_order(s->nb, p, s->perm);
+		particles_permute(p, s->perm, s->permute_buf);
+	}
 	size_t worst = 0;
 	rc = neighbours_build(s->nb, p, &worst);
 	if (rc != MPS_OK) {

@@ -71,6 +71,8 @@ struct sim {
 	double *us, *vs, *uw, *vw, *div, *src, *gx, *gy, *du, *dv;
 	double *fvx, *fvy;               /* viscous acceleration of fluid from the body (m/s^2) */
 	struct forces force;             /* on the body after the last step */
+	uint32_t *perm;                  /* the cell-order permutation (reorder steps) */
+	void *permute_buf;               /* 8 bytes per particle, for particles_permute */
 	uint8_t *role;
 	uint32_t *qbuf;
 	size_t qcap;

@@ -260,6 +260,7 @@ static const char good_case[] =
 	"ppe_solver = cholmod\n"
 	"ppe_tol = 1e-10\n"
 	"ppe_max_iter = 200\n"
+	"reorder_interval = 7\n"
 	"eps_rel = 1e-6\n"
 	"[limits]\n"
 	"max_velocity_over_u = 50\n"
@@ -325,7 +326,7 @@ static void test_good_case(void)
 		      same(c.shift_max_over_dx, 0.2),
 	      "mps divergence and shifting");
 	CHECK(c.ppe_solver == MPS_PPE_CHOLMOD && same(c.ppe_tol, 1e-10) && c.ppe_max_iter == 200 &&
-		      same(c.eps_rel, 1e-6),
+		      c.reorder_interval == 7 && same(c.eps_rel, 1e-6),
 	      "solver");
 	CHECK(same(c.max_velocity_over_u, 50) && same(c.min_density_ratio, 0.5) &&
 		      c.ppe_fail_steps == 3 && same(c.pool_margin, 8.5),
