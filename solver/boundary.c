@@ -288,7 +288,7 @@ void boundary_dummy_pressure(struct sim *s)
 			continue;
 		const uint32_t *li = neighbours_of(s->nb, i);
 		double sw = 0.0, sp = 0.0;
-		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(s->nb, i, s->re_g); k < e; k++) {
 			uint32_t j = li[k];
 			if (s->role[j] == PPE_NONE)
 				continue;

@@ -4,6 +4,7 @@
 #include <assert.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
 				  size_t max_per, struct neighbours **out)
@@ -32,8 +33,13 @@ enum mps_status neighbours_create(const struct box *box, double cutoff, size_t c
 	nb->cell_items = calloc(capacity + 1, sizeof(uint32_t));
 	nb->cell_of = calloc(capacity + 1, sizeof(uint32_t));
 	nb->count = calloc(capacity + 1, sizeof(uint32_t));
+	nb->inner = calloc(capacity + 1, sizeof(uint32_t));
+	nb->cell_x = calloc(capacity + 1, sizeof(double));
+	nb->cell_y = calloc(capacity + 1, sizeof(double));
 	nb->list = calloc(capacity * max_per + 1, sizeof(uint32_t));
-	if (!nb->cell_start || !nb->cell_items || !nb->cell_of || !nb->count || !nb->list) {
+	nb->inner_cutoff = cutoff, nb->inner_radius = 0.0;
+	if (!nb->cell_start || !nb->cell_items || !nb->cell_of || !nb->count || !nb->inner ||
+	    !nb->list || !nb->cell_x || !nb->cell_y) {
 		neighbours_destroy(&nb);
 		return MPS_ERR_SYSTEM;
 	}
@@ -46,7 +52,8 @@ void neighbours_destroy(struct neighbours **pnb)
 	if (!pnb || !*pnb)
 		return;
 	struct neighbours *nb = *pnb;
-	free(nb->cell_start), free(nb->cell_items), free(nb->cell_of), free(nb->count);
+	free(nb->cell_start), free(nb->cell_items), free(nb->cell_of), free(nb->count), free(nb->inner);
+	free(nb->cell_x), free(nb->cell_y);
 	free(nb->list), free(nb);
 	*pnb = NULL;
 }
@@ -107,6 +114,12 @@ void neighbours_cell_order(struct neighbours *nb, const struct particles *p, uin
 	}
 }
 
+void neighbours_split(struct neighbours *nb, double inner_cutoff, double inner_radius)
+{
+	assert(inner_radius <= inner_cutoff && inner_cutoff <= nb->cutoff);
+	nb->inner_cutoff = inner_cutoff, nb->inner_radius = inner_radius;
+}
+
 enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p, size_t *worst)
 {
 	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
@@ -121,50 +134,75 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 		nb->cell_start[c] = nb->cell_start[c - 1];
 	nb->cell_start[0] = 0;
 
-	const double rc2 = nb->cutoff * nb->cutoff;
+	/* positions in cell order: the candidate scan below reads them contiguously */
+	for (size_t q = 0; q < nb->cell_start[ncell]; q++) {
+		uint32_t j = nb->cell_items[q];
+		nb->cell_x[q] = p->x[j], nb->cell_y[q] = p->y[j];
+	}
+
+	const double rc2 = nb->cutoff * nb->cutoff, ri2 = nb->inner_cutoff * nb->inner_cutoff;
+	const uint32_t max_per = (uint32_t)nb->max_per;
+	const int px = nb->box.periodic_x, py = nb->box.periodic_y, ncx = nb->ncx, ncy = nb->ncy;
+	const double lx = nb->box.lx, ly = nb->box.ly;
+	const uint32_t *cs = nb->cell_start, *items = nb->cell_items;
+	const double *sx = nb->cell_x, *sy = nb->cell_y;
 	long overflow = -1;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		uint32_t c = nb->cell_of[i];
-		uint32_t k = 0;
+		uint32_t k = 0, in = 0; /* all partners, inner ones (written from the front) */
 		if (c != UINT32_MAX) {
-			int cx = (int)(c % (uint32_t)nb->ncx), cy = (int)(c / (uint32_t)nb->ncx);
+			int cx = (int)(c % (uint32_t)ncx), cy = (int)(c / (uint32_t)ncx);
 			uint32_t *li = nb->list + i * nb->max_per;
+			const double xi = p->x[i], yi = p->y[i];
 			for (int oy = -1; oy <= 1; oy++) {
 				int yy = cy + oy;
-				if (nb->box.periodic_y)
-					yy = (yy + nb->ncy) % nb->ncy;
-				else if (yy < 0 || yy >= nb->ncy)
+				if (py)
+					yy = (yy + ncy) % ncy;
+				else if (yy < 0 || yy >= ncy)
 					continue;
-				for (int ox = -1; ox <= 1; ox++) {
-					int xx = cx + ox;
-					if (nb->box.periodic_x)
-						xx = (xx + nb->ncx) % nb->ncx;
-					else if (xx < 0 || xx >= nb->ncx)
-						continue;
-					uint32_t cc = (uint32_t)yy * (uint32_t)nb->ncx + (uint32_t)xx;
-					for (uint32_t s = nb->cell_start[cc]; s < nb->cell_start[cc + 1]; s++) {
-						uint32_t j = nb->cell_items[s];
-						if (j == i)
-							continue;
-						double dx, dy;
-						box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-						if (dx * dx + dy * dy < rc2) {
-							if (k < nb->max_per)
-								li[k] = j;
+				/* the row's cells cx-1 .. cx+1 are one run of items, unless a periodic
+				 * x wraps (then one run per cell) */
+				int wrap = px && (cx == 0 || cx == ncx - 1);
+				int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < ncx ? cx + 1 : ncx - 1;
+				for (int seg = wrap ? -1 : 0; seg <= (wrap ? 1 : 0); seg++) {
+					int a = wrap ? (cx + seg + ncx) % ncx : x0, b = wrap ? a : x1;
+					uint32_t row = (uint32_t)yy * (uint32_t)ncx;
+					for (uint32_t q = cs[row + (uint32_t)a]; q < cs[row + (uint32_t)b + 1]; q++) {
+						double dx = sx[q] - xi, dy = sy[q] - yi;
+						if (px)
+							dx -= dx > 0.5 * lx ? lx : dx < -0.5 * lx ? -lx : 0.0;
+						if (py)
+							dy -= dy > 0.5 * ly ? ly : dy < -0.5 * ly ? -ly : 0.0;
+						double r2 = dx * dx + dy * dy;
+						uint32_t j = items[q];
+						if (r2 < rc2 && j != i) {
+							/* outer partners from the back of the slots */
+							if (k < max_per)
+								li[r2 < ri2 ? in : max_per - 1 - (k - in)] = j;
+							in += r2 < ri2;
 							k++;
 						}
 					}
 				}
 			}
-			if (k > nb->max_per) {
+			if (k > max_per) {
 #pragma omp critical(mps_nb_overflow)
 				if (overflow < 0 || (long)i < overflow)
 					overflow = (long)i;
-				k = (uint32_t)nb->max_per;
+				k = max_per, in = in < max_per ? in : max_per;
+			} else {
+				/* the outer partners (at the back, reversed): into scan order, then
+				 * after the inner ones (the two ranges may overlap) */
+				uint32_t *o = li + max_per - (k - in);
+				for (uint32_t a = 0, b = k - in; b > a + 1; a++, b--) {
+					uint32_t t = o[a];
+					o[a] = o[b - 1], o[b - 1] = t;
+				}
+				memmove(li + in, o, (k - in) * sizeof *li);
 			}
 		}
-		nb->count[i] = k;
+		nb->count[i] = k, nb->inner[i] = in;
 	}
 	if (overflow >= 0) {
 		if (worst)

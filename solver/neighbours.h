@@ -6,7 +6,14 @@
  * stored in fixed slots of max_per entries per particle; a particle with more neighbours is
  * MPS_ERR_CAPACITY (clustering), never silent truncation. Each list is in cell-scan order,
  * so results are the same whatever the thread count. Periodic directions use the minimum
- * image. */
+ * image.
+ *
+ * Two radii share one list: after neighbours_split(), every list holds first the partners
+ * within the inner cut-off (inner[i] of them), then the rest, each part in cell-scan order.
+ * The operators of the short radii (number density, gradient, divergence: re = 2.1 dx
+ * against the Laplacian's 3.1 dx) then visit a third of the pairs; their sums see the same
+ * non-zero terms in the same order as over the whole list, so they are unchanged to the
+ * bit. */
 #ifndef MPS_NEIGHBOURS_H
 #define MPS_NEIGHBOURS_H
 
@@ -50,13 +57,22 @@ struct neighbours {
 	uint32_t *cell_start; /* ncx*ncy + 1 */
 	uint32_t *cell_items; /* capacity */
 	uint32_t *cell_of;    /* capacity: cell of each particle, UINT32_MAX for ghosts */
+	double *cell_x, *cell_y; /* capacity: positions in cell_items order (last build) */
 	uint32_t *count;      /* capacity: neighbours of i */
+	uint32_t *inner;      /* capacity: of those, within inner_cutoff (listed first) */
+	double inner_cutoff;  /* m; = cutoff until neighbours_split */
+	double inner_radius;  /* m: the largest operator radius the inner part serves */
 	uint32_t *list;       /* capacity * max_per */
 };
 
 enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
 				  size_t max_per, struct neighbours **out) MPS_MUST_CHECK;
 void neighbours_destroy(struct neighbours **nb);
+
+/* Lists built from now on put partners within inner_cutoff first; an operator radius up to
+ * inner_radius (= inner_cutoff minus the same skin as the whole list's) may use only them.
+ * Requires inner_radius <= inner_cutoff <= cutoff. */
+void neighbours_split(struct neighbours *nb, double inner_cutoff, double inner_radius);
 
 /* Rebuild the grid and every list from the current positions. On MPS_ERR_CAPACITY,
  * *worst receives the slot of a particle with too many neighbours. */
@@ -77,6 +93,12 @@ size_t neighbours_query(const struct neighbours *nb, const struct particles *p, 
 static inline const uint32_t *neighbours_of(const struct neighbours *nb, size_t i)
 {
 	return nb->list + i * nb->max_per;
+}
+
+/* How many entries of i's list an operator of this radius must visit. */
+static inline uint32_t neighbours_span(const struct neighbours *nb, size_t i, double radius)
+{
+	return radius <= nb->inner_radius ? nb->inner[i] : nb->count[i];
 }
 
 #endif

@@ -14,7 +14,7 @@ void op_number_density(const struct particles *p, const struct neighbours *nb, d
 	{
 		const uint32_t *li = neighbours_of(nb, i);
 		double sum = 0.0;
-		for (uint32_t k = 0; k < nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
 			uint32_t j = li[k];
 			if (!(MPS_MASK(p->type[j]) & s.over))
 				continue;
@@ -35,7 +35,7 @@ void op_divergence(const struct particles *p, const struct neighbours *nb, doubl
 		const uint32_t *li = neighbours_of(nb, i);
 		/* S_ab = sum u_ij,a r_ij,b W / r^2, M_ab = sum r_ij,a r_ij,b W / r^2 */
 		double sxx = 0.0, sxy = 0.0, syx = 0.0, syy = 0.0, mxx = 0.0, mxy = 0.0, myy = 0.0;
-		for (uint32_t k = 0; k < nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
 			uint32_t j = li[k];
 			if (!(MPS_MASK(p->type[j]) & s.over))
 				continue;
@@ -87,7 +87,7 @@ void op_gradient(const struct particles *p, const struct neighbours *nb, double 
 		const uint32_t *li = neighbours_of(nb, i);
 		double fhat = f[i];
 		if (minimum) {
-			for (uint32_t k = 0; k < nb->count[i]; k++) {
+			for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
 				uint32_t j = li[k];
 				if (!(MPS_MASK(p->type[j]) & s.over))
 					continue;
@@ -98,7 +98,7 @@ void op_gradient(const struct particles *p, const struct neighbours *nb, double 
 			}
 		}
 		double sx = 0.0, sy = 0.0;
-		for (uint32_t k = 0; k < nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
 			uint32_t j = li[k];
 			if (!(MPS_MASK(p->type[j]) & s.over))
 				continue;
@@ -125,7 +125,7 @@ void op_laplacian(const struct particles *p, const struct neighbours *nb, double
 	{
 		const uint32_t *li = neighbours_of(nb, i);
 		double sum = 0.0;
-		for (uint32_t k = 0; k < nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
 			uint32_t j = li[k];
 			if (!(MPS_MASK(p->type[j]) & s.over))
 				continue;

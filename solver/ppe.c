@@ -12,6 +12,9 @@
 
 #include "amg.h"
 #include "kernel.h"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #define CHUNK 4096
 
@@ -28,6 +31,9 @@ struct ppe {
 	double *l_val;
 	int singular;
 	struct amg *amg;   /* aggregation AMG (cg_amg only) */
+	uint32_t *row_col; /* per thread, max_per + 1: a row being assembled, before sorting */
+	double *row_val;
+	int nthreads;
 	cholmod_common cm;
 	int cm_started;
 };
@@ -59,6 +65,13 @@ enum mps_status ppe_create(size_t capacity, size_t max_per, enum mps_ppe_solver 
 	for (size_t k = 0; k < sizeof vecs / sizeof vecs[0]; k++)
 		ok = ok && (*vecs[k] = calloc(cap, sizeof(double)));
 	ok = ok && (s->partial = calloc(cap / CHUNK + 2, sizeof(double)));
+#ifdef _OPENMP
+	s->nthreads = omp_get_max_threads();
+#else
+	s->nthreads = 1;
+#endif
+	ok = ok && (s->row_col = calloc((size_t)s->nthreads * (max_per + 1), sizeof(uint32_t))) &&
+	     (s->row_val = calloc((size_t)s->nthreads * (max_per + 1), sizeof(double)));
 	if (ok && solver == MPS_PPE_CG_IC0) {
 		s->l_start = calloc(cap + 1, sizeof(uint32_t));
 		s->l_col = calloc(nnz, sizeof(uint32_t));
@@ -83,6 +96,7 @@ void ppe_destroy(struct ppe **ps)
 	free(s->a.row_start), free(s->a.col), free(s->a.val), free(s->a.b), free(s->a.particle);
 	free(s->row_of), free(s->x), free(s->r), free(s->z), free(s->d), free(s->q);
 	free(s->inv_diag), free(s->partial), free(s->l_start), free(s->l_col), free(s->l_val);
+	free(s->row_col), free(s->row_val);
 	amg_destroy(&s->amg);
 	if (s->cm_started)
 		cholmod_finish(&s->cm);
@@ -141,6 +155,34 @@ static void spmv(const struct ppe_csr *a, const double *x, double *y)
 
 /* ---- assembly ---- */
 
+/* Insertion sort of (col, val) by col: fast on the nearly sorted runs of a row. */
+static void sort_run(uint32_t *col, double *val, uint32_t n)
+{
+	for (uint32_t u = 1; u < n; u++) {
+		uint32_t cu = col[u], w = u;
+		double vu = val[u];
+		for (; w > 0 && col[w - 1] > cu; w--)
+			col[w] = col[w - 1], val[w] = val[w - 1];
+		col[w] = cu, val[w] = vu;
+	}
+}
+
+/* Merge the ascending runs [0, mid) and [mid, n) of (col, val) into (oc, ov). */
+static void merge_runs(const uint32_t *col, const double *val, uint32_t mid, uint32_t n,
+		       uint32_t *oc, double *ov)
+{
+	uint32_t a = 0, b = mid, o = 0;
+	while (a < mid && b < n)
+		if (col[b] < col[a])
+			oc[o] = col[b], ov[o++] = val[b++];
+		else
+			oc[o] = col[a], ov[o++] = val[a++];
+	for (; a < mid; a++)
+		oc[o] = col[a], ov[o++] = val[a];
+	for (; b < n; b++)
+		oc[o] = col[b], ov[o++] = val[b];
+}
+
 static void assemble(struct ppe *s, const struct particles *p, const struct neighbours *nb,
 		     double re_l, double coef, const uint8_t *role, const double *source,
 		     double p_out, double eps_rel)
@@ -163,7 +205,7 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 		size_t i = a->particle[r];
 		const uint32_t *li = neighbours_of(nb, i);
 		uint32_t c = 1;
-		for (uint32_t k = 0; k < nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(nb, i, re_l); k < e; k++) {
 			uint32_t j = li[k];
 			if (role[j] != PPE_UNKNOWN)
 				continue;
@@ -177,51 +219,59 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 		a->row_start[r + 1] += a->row_start[r];
 	a->nnz = n ? a->row_start[n] : 0;
 	int dirichlet = 0;
-#pragma omp parallel for schedule(static) reduction(| : dirichlet)
-	for (size_t r = 0; r < n; r++) {
-		size_t i = a->particle[r];
-		const uint32_t *li = neighbours_of(nb, i);
-		uint32_t *col = a->col + a->row_start[r];
-		double *val = a->val + a->row_start[r];
-		uint32_t m = 1;
-		double diag = 0.0, rhs = source[i];
-		for (uint32_t k = 0; k < nb->count[i]; k++) {
-			uint32_t j = li[k];
-			if (role[j] == PPE_NONE)
-				continue;
-			double dx, dy;
-			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-			double r2 = dx * dx + dy * dy;
-			if (r2 >= re2)
-				continue;
-			double aij = coef * kernel_w(sqrt(r2), re_l);
-			diag += aij;
-			if (role[j] == PPE_UNKNOWN) {
-				col[m] = s->row_of[j];
-				val[m++] = -aij;
-			} else {
-				rhs += aij * p_out;
+	const uint32_t inner_end = re_l <= nb->inner_radius; /* all of a row in the inner part */
+#pragma omp parallel reduction(| : dirichlet) num_threads(s->nthreads)
+	{
+#ifdef _OPENMP
+		size_t t = (size_t)omp_get_thread_num();
+#else
+		size_t t = 0;
+#endif
+		uint32_t *rc = s->row_col + t * (s->max_per + 1);
+		double *rv = s->row_val + t * (s->max_per + 1);
+#pragma omp for schedule(static)
+		for (size_t r = 0; r < n; r++) {
+			size_t i = a->particle[r];
+			const uint32_t *li = neighbours_of(nb, i);
+			/* row r in list order: the diagonal, then the inner part's unknowns (up to
+			 * m_in), then the outer part's; each run is nearly ascending (the lists are
+			 * in cell order, and so are the particles after a reorder) */
+			uint32_t m = 1, m_in = 1, k_in = inner_end ? nb->count[i] : nb->inner[i];
+			double diag = 0.0, rhs = source[i];
+			for (uint32_t k = 0, e = neighbours_span(nb, i, re_l); k < e; k++) {
+				uint32_t j = li[k];
+				if (k == k_in)
+					m_in = m;
+				if (role[j] == PPE_NONE)
+					continue;
+				double dx, dy;
+				box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+				double r2 = dx * dx + dy * dy;
+				if (r2 >= re2)
+					continue;
+				double aij = coef * kernel_w(sqrt(r2), re_l);
+				diag += aij;
+				if (role[j] == PPE_UNKNOWN) {
+					rc[m] = s->row_of[j];
+					rv[m++] = -aij;
+				} else {
+					rhs += aij * p_out;
+					dirichlet = 1;
+				}
+			}
+			if (k_in >= neighbours_span(nb, i, re_l))
+				m_in = m;
+			if (eps_rel > 0.0) {
+				diag *= 1.0 + eps_rel;
 				dirichlet = 1;
 			}
+			rc[0] = (uint32_t)r;
+			rv[0] = diag;
+			sort_run(rc, rv, m_in);
+			sort_run(rc + m_in, rv + m_in, m - m_in);
+			merge_runs(rc, rv, m_in, m, a->col + a->row_start[r], a->val + a->row_start[r]);
+			a->b[r] = rhs;
 		}
-		if (eps_rel > 0.0) {
-			diag *= 1.0 + eps_rel;
-			dirichlet = 1;
-		}
-		col[0] = (uint32_t)r;
-		val[0] = diag;
-		/* insertion sort by column: rows are short (~30) */
-		for (uint32_t u = 1; u < m; u++) {
-			uint32_t cu = col[u];
-			double vu = val[u];
-			uint32_t w = u;
-			while (w > 0 && col[w - 1] > cu) {
-				col[w] = col[w - 1], val[w] = val[w - 1];
-				w--;
-			}
-			col[w] = cu, val[w] = vu;
-		}
-		a->b[r] = rhs;
 	}
 	s->singular = n > 0 && !dirichlet;
 }

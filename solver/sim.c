@@ -83,6 +83,9 @@ enum mps_status sim_create(const struct config *cfg, struct sim **out, FILE *err
 	double cutoff = s->re_max + SKIN_OVER_DX * dx;
 	size_t slots = list_slots(cutoff / dx);
 	rc = neighbours_create(&s->nb_box, cutoff, cap, slots, &s->nb);
+	double inner = fmax(s->re_n, s->re_g); /* the short radii: density, gradient, divergence */
+	if (rc == MPS_OK && inner < s->re_max)
+		neighbours_split(s->nb, inner + SKIN_OVER_DX * dx, inner);
 	if (rc == MPS_ERR_INPUT)
 		fprintf(err, "%s: geometry: a periodic direction must span at least three cells "
 			     "of %.6g m (the cut-off)\n", cfg->name, cutoff);
@@ -186,7 +189,7 @@ static void predict(struct sim *s, double U)
 		}
 		const uint32_t *li = neighbours_of(s->nb, i);
 		double su = 0.0, sv = 0.0, bu = 0.0, bv = 0.0;
-		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(s->nb, i, s->re_l); k < e; k++) {
 			uint32_t j = li[k];
 			double uj, vj;
 			if (!neighbour_velocity(s, j, noslip_side, &uj, &vj))
@@ -238,7 +241,7 @@ static size_t collide(struct sim *s)
 		if (p->type[i] != MPS_FLUID)
 			continue;
 		const uint32_t *li = neighbours_of(s->nb, i);
-		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
+		for (uint32_t k = 0, end = neighbours_span(s->nb, i, dist); k < end; k++) {
 			uint32_t j = li[k];
 			double ddx, ddy;
 			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
@@ -334,7 +337,7 @@ static void shift(struct sim *s)
 		const uint32_t *li = neighbours_of(s->nb, i);
 		double cx = 0.0, cy = 0.0, uxx = 0.0, uxy = 0.0, vxx = 0.0, vxy = 0.0;
 		int skip = 0;
-		for (uint32_t k = 0; k < s->nb->count[i]; k++) {
+		for (uint32_t k = 0, e = neighbours_span(s->nb, i, re); k < e; k++) {
 			uint32_t j = li[k];
 			double ddx, ddy;
 			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);

@@ -186,11 +186,15 @@ static void check_threads(const struct neighbours *nb, const struct particles *p
 	size_t worst;
 	int threads = omp_get_max_threads();
 	omp_set_num_threads(1);
-	if (neighbours_create(&nb->box, nb->cutoff, N, MAX_PER, &one) != MPS_OK ||
-	    neighbours_build(one, p, &worst) != MPS_OK)
+	if (neighbours_create(&nb->box, nb->cutoff, N, MAX_PER, &one) != MPS_OK)
+		abort();
+	if (nb->inner_cutoff < nb->cutoff)
+		neighbours_split(one, nb->inner_cutoff, nb->inner_radius);
+	if (neighbours_build(one, p, &worst) != MPS_OK)
 		abort();
 	omp_set_num_threads(threads);
-	int same = memcmp(one->count, nb->count, p->count * sizeof *nb->count) == 0;
+	int same = memcmp(one->count, nb->count, p->count * sizeof *nb->count) == 0 &&
+		   memcmp(one->inner, nb->inner, p->count * sizeof *nb->inner) == 0;
 	for (size_t i = 0; same && i < p->count; i++)
 		same = memcmp(neighbours_of(one, i), neighbours_of(nb, i),
 			      nb->count[i] * sizeof(uint32_t)) == 0;
@@ -199,6 +203,49 @@ static void check_threads(const struct neighbours *nb, const struct particles *p
 #else
 	(void)nb, (void)p, (void)name;
 #endif
+}
+
+/* After neighbours_split: the same sets; the first inner[i] entries are the unsplit list's
+ * partners within the inner cut-off (brute force decides which) in the unsplit order, the
+ * rest its other partners in the unsplit order. */
+static void check_split(struct neighbours *nb, const struct particles *p, const char *name)
+{
+	static uint32_t whole[N * MAX_PER], got[MAX_PER], want[N];
+	static uint32_t start[N + 1];
+	size_t worst;
+	start[0] = 0;
+	for (size_t i = 0; i < p->count; i++) {
+		memcpy(whole + start[i], neighbours_of(nb, i), nb->count[i] * sizeof *whole);
+		start[i + 1] = start[i] + nb->count[i];
+	}
+	double inner = 0.55 * nb->cutoff;
+	neighbours_split(nb, inner, 0.45 * nb->cutoff);
+	CHECK(neighbours_build(nb, p, &worst) == MPS_OK, "%s: split build failed", name);
+	size_t bad_order = 0, bad_inner = 0, bad_span = 0;
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] == MPS_GHOST)
+			continue;
+		const uint32_t *li = neighbours_of(nb, i);
+		uint32_t in = 0, out = nb->inner[i], n = start[i + 1] - start[i];
+		bad_order += nb->count[i] != n;
+		for (uint32_t k = 0; k < n && nb->count[i] == n; k++) {
+			uint32_t j = whole[start[i] + k];
+			double dx = min_image(p->x[j] - p->x[i], nb->box.periodic_x, nb->box.lx);
+			double dy = min_image(p->y[j] - p->y[i], nb->box.periodic_y, nb->box.ly);
+			int is_in = dx * dx + dy * dy < inner * inner;
+			bad_order += is_in ? (in >= nb->inner[i] || li[in++] != j)
+					   : (out >= n || li[out++] != j);
+		}
+		size_t nw = brute(&nb->box, p, p->x[i], p->y[i], inner, i, want);
+		memcpy(got, li, nb->inner[i] * sizeof *got);
+		bad_inner += !same_set(got, nb->inner[i], want, nw);
+		bad_span += neighbours_span(nb, i, 0.45 * nb->cutoff) != nb->inner[i] ||
+			    neighbours_span(nb, i, 0.46 * nb->cutoff) != nb->count[i];
+	}
+	CHECK(bad_order == 0, "%s: %zu split lists are not the unsplit order partitioned", name,
+	      bad_order);
+	CHECK(bad_inner == 0, "%s: %zu inner parts differ from brute force", name, bad_inner);
+	CHECK(bad_span == 0, "%s: %zu spans wrong", name, bad_span);
 }
 
 static void run_case(struct particles *p, const struct box *b, double cutoff, size_t n,
@@ -213,6 +260,8 @@ static void run_case(struct particles *p, const struct box *b, double cutoff, si
 	CHECK(neighbours_build(nb, p, &worst) == MPS_OK, "%s: build failed at %zu", name, worst);
 	size_t largest = check_lists(nb, p, name);
 	check_queries(nb, p, name, seed + 1);
+	check_threads(nb, p, name);
+	check_split(nb, p, name);
 	check_threads(nb, p, name);
 	neighbours_destroy(&nb);
 	check_capacity(b, p, cutoff, largest, name);

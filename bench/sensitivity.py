@@ -1,0 +1,58 @@
+#!/usr/bin/env python3
+"""Cd, Cl and St of force series over a fixed window, for the tolerance and time-step studies.
+
+usage: bench/sensitivity.py --d-over-u S --from T0 --to T1 LABEL=FORCES_CSV[.gz] ...
+
+Independent of `mpsflow summarize` (its rule picks its own window per run; here every run gets
+the same window, so they compare): Cl is low-passed at f D/U = 0.5 (the averaging rule's
+screen filter, docs/statistics.md) by FFT; St = (number of up-crossings - 1) / (time between
+the first and the last) * D/U; Cd, and the raw Cl rms, are averaged over those whole periods.
+Prints a markdown table, one row per series."""
+import argparse, gzip, sys
+import numpy as np
+
+
+def load(path):
+    opener = gzip.open if path.endswith(".gz") else open
+    with opener(path, "rt") as f:
+        names = f.readline().strip().split(",")
+        data = np.loadtxt(f, delimiter=",")
+    return {n: data[:, k] for k, n in enumerate(names)}
+
+
+def stats(s, du, t0, t1):
+    t = s["time_s"] / du
+    m = (t >= t0) & (t <= t1)
+    t, cd, cl = t[m], s["cd"][m], s["cl"][m]
+    if len(t) < 16:
+        raise SystemExit(f"only {len(t)} samples in [{t0}, {t1}] D/U")
+    dt = np.median(np.diff(t))
+    f = np.fft.rfftfreq(len(cl), dt)
+    low = np.fft.irfft(np.fft.rfft(cl - cl.mean()) * (f <= 0.5), len(cl)) + cl.mean()
+    up = np.nonzero((low[:-1] < 0) & (low[1:] >= 0))[0]
+    if len(up) < 3:
+        return dict(cd=cd.mean(), st=float("nan"), periods=0, clrms=np.std(cl), clf=np.std(low))
+    tu = t[up] - low[up] * (t[up + 1] - t[up]) / (low[up + 1] - low[up])
+    w = slice(up[0], up[-1] + 1)
+    return dict(cd=cd[w].mean(), st=(len(up) - 1) / (tu[-1] - tu[0]), periods=len(up) - 1,
+                clrms=np.sqrt(np.mean(cl[w] ** 2)), clf=np.sqrt(np.mean(low[w] ** 2)))
+
+
+def main():
+    a = argparse.ArgumentParser()
+    a.add_argument("--d-over-u", type=float, required=True)
+    a.add_argument("--from", dest="t0", type=float, required=True)
+    a.add_argument("--to", dest="t1", type=float, required=True)
+    a.add_argument("series", nargs="+")
+    o = a.parse_args()
+    print(f"| run | window (D/U) | periods | Cd | St | Cl rms raw / low-passed |")
+    print("|---|---|---|---|---|---|")
+    for item in o.series:
+        label, path = item.split("=", 1)
+        r = stats(load(path), o.d_over_u, o.t0, o.t1)
+        print(f"| {label} | {o.t0:g}-{o.t1:g} | {r['periods']} | {r['cd']:.4f} | {r['st']:.4f} | "
+              f"{r['clrms']:.3f} / {r['clf']:.3f} |")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
