@@ -63,6 +63,7 @@
  * level being built, bounded by the nnz of its fine level. If the pool or MAX_LEVELS runs
  * out, the hierarchy ends there and its last level is smoothed instead of factored. */
 #include "amg.h"
+#include "csr.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -462,14 +463,9 @@ static void smooth(const struct level *L, const double *b, double *x, int backwa
 		for (size_t q = lo; q < hi; q++) {
 			size_t i = backward ? hi - 1 - (q - lo) : q;
 			const uint32_t *seg = L->seg + 3 * i;
-			double t = b[i];
-			uint32_t k = rs[i];
-			for (; k < seg[0]; k++)
-				t -= val[k] * old[col[k]];
-			for (; k < seg[2]; k++)
-				t -= val[k] * x[col[k]];
-			for (; k < rs[i + 1]; k++)
-				t -= val[k] * old[col[k]];
+			double t = b[i] - csr_dot(val, col, old, rs[i], seg[0]) -
+				   csr_dot(val, col, x, seg[0], seg[2]) -
+				   csr_dot(val, col, old, seg[2], rs[i + 1]);
 			x[i] += t * L->inv_diag[i];
 		}
 	}
@@ -485,9 +481,7 @@ static void smooth_from_zero(const struct level *L, const double *b, double *x)
 	for (size_t blk = 0; blk < nblk; blk++) {
 		size_t lo = blk * GS_BLOCK, hi = lo + GS_BLOCK < n ? lo + GS_BLOCK : n;
 		for (size_t i = lo; i < hi; i++) {
-			double t = b[i];
-			for (uint32_t k = L->seg[3 * i]; k < L->seg[3 * i + 1]; k++)
-				t -= val[k] * x[col[k]];
+			double t = b[i] - csr_dot(val, col, x, L->seg[3 * i], L->seg[3 * i + 1]);
 			x[i] = t * L->inv_diag[i];
 		}
 	}
@@ -503,10 +497,7 @@ static void restrict_residual(const struct level *L, const double *b, const doub
 		double sum = 0.0;
 		for (uint32_t m = L->member_start[I]; m < L->member_start[I + 1]; m++) {
 			uint32_t i = L->member[m];
-			double t = b[i];
-			for (uint32_t k = L->row_start[i]; k < L->row_start[i + 1]; k++)
-				t -= L->val[k] * x[L->col[k]];
-			sum += t;
+			sum += b[i] - csr_dot(L->val, L->col, x, L->row_start[i], L->row_start[i + 1]);
 		}
 		c->own_b[I] = sum;
 	}
@@ -519,10 +510,7 @@ static void residual_in_place(struct level *c)
 	size_t n = c->n;
 #pragma omp parallel for if (n > PAR_MIN) schedule(static)
 	for (size_t I = 0; I < n; I++) {
-		double t = c->own_b[I];
-		for (uint32_t k = c->row_start[I]; k < c->row_start[I + 1]; k++)
-			t -= c->val[k] * c->x[c->col[k]];
-		c->own_b[I] = t;
+		c->own_b[I] -= csr_dot(c->val, c->col, c->x, c->row_start[I], c->row_start[I + 1]);
 	}
 }
 

@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "amg.h"
+#include "csr.h"
 #include "kernel.h"
 #ifdef _OPENMP
 #include <omp.h>
@@ -146,10 +147,7 @@ static void spmv(const struct ppe_csr *a, const double *x, double *y)
 {
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < a->n; i++) {
-		double t = 0.0;
-		for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++)
-			t += a->val[k] * x[a->col[k]];
-		y[i] = t;
+		y[i] = csr_dot(a->val, a->col, x, a->row_start[i], a->row_start[i + 1]);
 	}
 }
 
