@@ -3,11 +3,15 @@
 #
 # usage: bench/sensitivity.sh tol [TOL...]   default: 1e-6 1e-5 1e-4
 #        bench/sensitivity.sh dt  [CFL...]   default: 0.3 0.4 0.5
+#        bench/sensitivity.sh lap [RE_L...]  default: 2.1
 #   tol: the Re = 200, D/dx = 10 run continued from its checkpoint at 120 D/U
 #        (runs/square-re200-d10/checkpoint.bin, made by `scripts/validate.sh square 200 10 120`
 #        with time.t_end = 6000) to 200 D/U with solver.ppe_tol = TOL.
 #   dt:  the same case from rest to 120 D/U at time.cfl = CFL (dt = CFL dx / U; the validation
 #        runs use 0.2).
+#   lap: the same case from rest to 120 D/U at mps.re_l_over_dx = RE_L (the Laplacian's radius,
+#        of the viscous term and of the PPE matrix; the paper's 3.1 gives ~29 entries per PPE
+#        row, 2.1 about 13).
 #   Runs go to runs/sensitivity/ (outside git; resumable: a run with a checkpoint continues).
 #   Then bench/sensitivity.py compares each with the CFL 0.2, tol 1e-8 validation run
 #   (results/square-re200/d10/forces.csv.gz) over one fixed window (tol: 130-200 D/U; dt:
@@ -16,12 +20,12 @@
 # 120 D/U / (CFL/10) steps, e.g. 3,000 at CFL 0.4.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mode=${1:?usage: bench/sensitivity.sh tol|dt [VALUES...]}
+mode=${1:?usage: bench/sensitivity.sh tol|dt|lap [VALUES...]}
 shift
 MPSFLOW=${MPSFLOW:-build/solver/mpsflow}
 case_file=cases/square-re200-d10.ini
 base=results/square-re200/d10/forces.csv.gz
-common=(--set time.cfl=0.2 --set output.snapshot_interval=0 --quiet)
+common=(--set output.snapshot_interval=0 --quiet)
 series=("base=$base")
 case $mode in
 tol)
@@ -31,7 +35,7 @@ tol)
 			out=runs/sensitivity/tol-$t
 			from=$ckpt
 			[ -f "$out/checkpoint.bin" ] && from=$out/checkpoint.bin
-			OMP_NUM_THREADS=1 "$MPSFLOW" run "$case_file" "${common[@]}" --set time.t_end=10000 \
+			OMP_NUM_THREADS=1 "$MPSFLOW" run "$case_file" "${common[@]}" --set time.cfl=0.2 --set time.t_end=10000 \
 				--set solver.ppe_tol="$t" --restart "$from" --out "$out" || exit $?
 			series+=("tol $t=$out/forces.csv")
 		done
@@ -51,5 +55,18 @@ dt)
 	done
 	/usr/bin/python3 bench/sensitivity.py --d-over-u 50 --from 60 --to 120 "${series[@]}"
 	;;
-*) echo "usage: bench/sensitivity.sh tol|dt [VALUES...]" >&2; exit 2 ;;
+lap)
+	for rel in "${@:-2.1}"; do
+		for r in $rel; do
+			out=runs/sensitivity/rel-$r
+			restart=()
+			[ -f "$out/checkpoint.bin" ] && restart=(--restart "$out/checkpoint.bin")
+			OMP_NUM_THREADS=1 "$MPSFLOW" run "$case_file" "${common[@]}" --set time.cfl=0.2 --set mps.re_l_over_dx="$r" \
+				--set time.t_end=6000 "${restart[@]}" --out "$out" || echo "re_l $r: exit $?"
+			series+=("re_l $r dx=$out/forces.csv")
+		done
+	done
+	/usr/bin/python3 bench/sensitivity.py --d-over-u 50 --from 60 --to 120 "${series[@]}"
+	;;
+*) echo "usage: bench/sensitivity.sh tol|dt|lap [VALUES...]" >&2; exit 2 ;;
 esac

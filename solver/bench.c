@@ -158,6 +158,8 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	const size_t active = count_active(s->p);
 	double ph[PH_COUNT] = {0}, wall = 0.0, it_sum = 0.0, unknowns_sum = 0.0;
 	int it_max = 0;
+	struct ppe_direct_counts dc0, dc1;
+	ppe_get_direct_counts(s->ppe, &dc0);
 	for (long k = 0; k < o->steps; k++) {
 		const double t0 = now_s();
 		if ((rc = step_or_report(s, err)) != MPS_OK)
@@ -178,6 +180,7 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 			it_max = d->ppe_iterations;
 	}
 
+	ppe_get_direct_counts(s->ppe, &dc1);
 	const double n = (double)o->steps;
 	const double s_per_step = wall / n;
 	const double s_per_d_u = s_per_step * du / s->dt;
@@ -212,6 +215,11 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	fprintf(out, "s per D/U            %.4g\n", s_per_d_u);
 	fprintf(out, "PPE share            %.2f%% (assembly + solve)\n", 100.0 * ppe_fraction);
 	fprintf(out, "PPE iterations       mean %.2f, max %d\n", it_sum / n, it_max);
+	if (dc1.solves > dc0.solves)
+		fprintf(out, "CHOLMOD              symbolic analysis reused in %ld of %ld solves; "
+			     "analysis %.4g s, factorisation %.4g s per step\n",
+			dc1.symbolic_reused - dc0.symbolic_reused, dc1.solves - dc0.solves,
+			(dc1.analyze_s - dc0.analyze_s) / n, (dc1.factorize_s - dc0.factorize_s) / n);
 	fprintf(out, "peak RSS             %.1f MB, %.0f B per fluid particle (estimate of the "
 		     "state %.1f MB)\n",
 		rss_b / 1e6, particles ? rss_b / (double)particles : 0.0,
@@ -240,6 +248,9 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	line_put(&l, "ppe_fraction", "%.10g", ppe_fraction);
 	line_put(&l, "ppe_iterations_mean", "%.10g", it_sum / n);
 	line_put(&l, "ppe_iterations_max", "%d", it_max);
+	line_put(&l, "cholmod_symbolic_reused", "%ld", dc1.symbolic_reused - dc0.symbolic_reused);
+	line_put(&l, "cholmod_analyze_s", "%.6g", (dc1.analyze_s - dc0.analyze_s) / n);
+	line_put(&l, "cholmod_factorize_s", "%.6g", (dc1.factorize_s - dc0.factorize_s) / n);
 	line_put(&l, "peak_rss_mb", "%.10g", rss_b / 1e6);
 	line_put(&l, "memory_per_particle_b", "%.10g", particles ? rss_b / (double)particles : 0.0);
 	line_put(&l, "threads", "%d", threads);

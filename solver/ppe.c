@@ -37,6 +37,12 @@ struct ppe {
 	int nthreads;
 	cholmod_common cm;
 	int cm_started;
+	/* CHOLMOD: the factor of the last solve, reused (numeric refactorisation only) while the
+	 * lower-triangle pattern stays the same; the counts say how often that happened */
+	cholmod_factor *factor;
+	cholmod_sparse *pattern;
+	long direct_solves, symbolic_reused;
+	double analyze_s, factorize_s;
 };
 
 static double now_s(void)
@@ -99,13 +105,22 @@ void ppe_destroy(struct ppe **ps)
 	free(s->inv_diag), free(s->partial), free(s->l_start), free(s->l_col), free(s->l_val);
 	free(s->row_col), free(s->row_val);
 	amg_destroy(&s->amg);
-	if (s->cm_started)
+	if (s->cm_started) {
+		cholmod_free_factor(&s->factor, &s->cm);
+		cholmod_free_sparse(&s->pattern, &s->cm);
 		cholmod_finish(&s->cm);
+	}
 	free(s);
 	*ps = NULL;
 }
 
 const struct ppe_csr *ppe_system(const struct ppe *ppe) { return &ppe->a; }
+
+void ppe_get_direct_counts(const struct ppe *ppe, struct ppe_direct_counts *out)
+{
+	out->solves = ppe->direct_solves, out->symbolic_reused = ppe->symbolic_reused;
+	out->analyze_s = ppe->analyze_s, out->factorize_s = ppe->factorize_s;
+}
 
 /* ---- deterministic vector kernels ---- */
 
@@ -453,15 +468,34 @@ static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
 		bx[i] = (s->singular && i == 0) ? 0.0 : a->b[i];
 	}
 	mp[n] = (int)e;
-	cholmod_factor *f = cholmod_analyze(m, &s->cm);
-	int ok = f && cholmod_factorize(m, f, &s->cm) && s->cm.status == CHOLMOD_OK;
-	cholmod_dense *sol = ok ? cholmod_solve(CHOLMOD_A, f, b, &s->cm) : NULL;
+	/* the symbolic analysis (ordering, elimination tree) is kept while the pattern is */
+	const cholmod_sparse *old = s->pattern;
+	int same = old && old->nrow == n && ((int *)old->p)[n] == (int)e &&
+		   memcmp(old->p, mp, (n + 1) * sizeof(int)) == 0 &&
+		   memcmp(old->i, mi, e * sizeof(int)) == 0;
+	double t0 = now_s();
+	if (!same) {
+		cholmod_free_factor(&s->factor, &s->cm);
+		cholmod_free_sparse(&s->pattern, &s->cm);
+		s->factor = cholmod_analyze(m, &s->cm);
+		s->pattern = cholmod_copy_sparse(m, &s->cm);
+	}
+	s->symbolic_reused += same;
+	s->direct_solves++;
+	double t1 = now_s();
+	int ok = s->factor && s->pattern && cholmod_factorize(m, s->factor, &s->cm) &&
+		 s->cm.status == CHOLMOD_OK;
+	s->analyze_s += t1 - t0, s->factorize_s += now_s() - t1;
+	cholmod_dense *sol = ok ? cholmod_solve(CHOLMOD_A, s->factor, b, &s->cm) : NULL;
 	if (sol)
 		memcpy(x, sol->x, n * sizeof(double));
 	cholmod_free_dense(&sol, &s->cm);
-	cholmod_free_factor(&f, &s->cm);
 	cholmod_free_sparse(&m, &s->cm);
 	cholmod_free_dense(&b, &s->cm);
+	if (!ok) { /* a failed factor is not reused */
+		cholmod_free_factor(&s->factor, &s->cm);
+		cholmod_free_sparse(&s->pattern, &s->cm);
+	}
 	if (!ok)
 		return MPS_ERR_NUMERICAL;
 	spmv(a, x, s->q);

@@ -55,6 +55,15 @@ enum mps_status ppe_solve(struct ppe *ppe, const struct particles *p, const stru
 			  double p_out, double eps_rel, double *pressure,
 			  struct ppe_stats *stats) MPS_MUST_CHECK;
 
+/* CHOLMOD's bookkeeping since ppe_create: solves, how many reused the symbolic analysis of
+ * the previous one (same pattern), and the wall seconds of analysis and numeric
+ * factorisation. Zero for the CG solvers. */
+struct ppe_direct_counts {
+	long solves, symbolic_reused;
+	double analyze_s, factorize_s;
+};
+void ppe_get_direct_counts(const struct ppe *ppe, struct ppe_direct_counts *out);
+
 /* The system of the last ppe_solve (for tests and diagnostics). */
 const struct ppe_csr *ppe_system(const struct ppe *ppe);
 
