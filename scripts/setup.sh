@@ -5,6 +5,7 @@
 # usage: scripts/setup.sh [GROUP...]        default groups: core paraview catalyst render
 #        scripts/setup.sh --list            print the groups and their packages
 #        scripts/setup.sh all               every group
+#        scripts/setup.sh openfoam          OpenFOAM for bench/openfoam (not a default group)
 # Run as root (e.g. a fresh Debian root or container, no sudo needed) or as a user with sudo.
 # Packages come from Debian's archive only (python modules included: no pip).
 set -eu
@@ -17,6 +18,8 @@ set -eu
 #             config needs these -dev packages at generate time (docs: design/platform.md)
 #   render:   an X server for render views/PNG extracts in headless runs (xvfb-run); the
 #             catalyst tests run under it
+#   openfoam: OpenFOAM v1912 (openfoam.com, Debian's build) for bench/openfoam, the
+#             pimpleFoam reference of the speed-against-accuracy chart; not in the defaults
 GROUP_core="build-essential cmake pkg-config git libinih-dev libhdf5-openmpi-dev
   libsuitesparse-dev libopenblas0-pthread libfftw3-dev python3-numpy python3-h5py"
 GROUP_paraview="paraview python3-paraview"
@@ -25,7 +28,8 @@ GROUP_catalyst="paraview-dev libfreetype-dev libglew-dev libxml2-dev libnetcdf-d
   libpng-dev libtiff-dev zlib1g-dev libeigen3-dev libgl2ps-dev libtheora-dev libogg-dev
   libjsoncpp-dev libpugixml-dev libprotobuf-dev libcgns-dev"
 GROUP_render="xvfb xauth"
-ALL_GROUPS="core paraview catalyst render"
+GROUP_openfoam="openfoam"
+ALL_GROUPS="core paraview catalyst render openfoam"
 # The default test suite builds the Catalyst adaptor and renders its PNG extracts.
 DEFAULT_GROUPS="core paraview catalyst render"
 
@@ -35,6 +39,7 @@ packages_of() {
 	paraview) echo $GROUP_paraview ;;
 	catalyst) echo $GROUP_catalyst ;;
 	render) echo $GROUP_render ;;
+	openfoam) echo $GROUP_openfoam ;;
 	*) echo "setup.sh: unknown group '$1' (groups: $ALL_GROUPS)" >&2; return 1 ;;
 	esac
 }
@@ -43,7 +48,7 @@ if [ "${1:-}" = "--list" ]; then
 	for g in $ALL_GROUPS; do echo "$g: $(packages_of "$g")"; done
 	exit 0
 fi
-case "${1:-}" in -h|--help) sed -n '2,9p' "$0"; exit 0 ;; esac
+case "${1:-}" in -h|--help) sed -n '2,10p' "$0"; exit 0 ;; esac
 [ $# -gt 0 ] || set -- $DEFAULT_GROUPS
 [ "$*" = all ] && set -- $ALL_GROUPS
 
