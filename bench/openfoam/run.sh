@@ -10,9 +10,9 @@
 #          ($MPSFLOW_BENCH_DIR: bench/lib.sh, default ~/.cache/mpsflow-bench); replaced if
 #          make-case.sh wrote it before. Logs: OUTDIR/log.{blockMesh,checkMesh,pimpleFoam}.
 # Needs Debian's openfoam package (bash scripts/setup.sh openfoam). Progress goes to stderr.
-# How long: Re = 200, 5 cells per D (7661 cells), 10 D/U: ~170 steps, about 5 s (Xeon,
-# 2 cores, loaded); the cost grows about as CELLS_PER_D^3 (cells x steps at a fixed Courant
-# number) times the pressure iterations.
+# How long: Re = 200, 5 cells per D (7661 cells): 10 D/U in 170 steps, 5 s of pimpleFoam;
+# 100 D/U in 51 s (AMD EPYC, 2 cores, load 3). The cost grows about as CELLS_PER_D^3 (cells x
+# steps at a fixed Courant number) times the pressure iterations.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 # shellcheck source=../lib.sh
