@@ -37,14 +37,15 @@ set(HDF5_PREFER_PARALLEL TRUE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CHOLMOD REQUIRED)
 
-# The commit and build type are baked in for summary.json.
-execute_process(COMMAND git describe --always --dirty --abbrev=12
-                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                OUTPUT_VARIABLE MPSFLOW_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT MPSFLOW_COMMIT)
-  set(MPSFLOW_COMMIT unknown)
-endif()
+# The commit is taken at every build (not only when cmake configures) into version.c, for
+# summary.json, `mpsflow --version` and the bench's JSON line; the build type is baked in.
+execute_process(COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}
+                -DOUT=${CMAKE_BINARY_DIR}/version.c -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.cmake)
+add_custom_target(mpsflow_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/version.c
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/version.c
+  COMMENT "mpsflow commit stamp")
 
 add_subdirectory(solver)
 if(MPSFLOW_CATALYST)

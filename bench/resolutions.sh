@@ -8,12 +8,15 @@
 #                cases/square-re200-d10.ini
 #   SOLVERS      PPE solvers (default "cg_jacobi cg_ic0 cg_amg cholmod")
 #   STEPS, WARMUP  timed and untimed steps per bench (default 50 and 5)
+#   CFL          time.cfl of every bench (default 0.2, the validation runs'; a checkpoint
+#                is only accepted with the time step it was written with)
 #   BENCH_TIMEOUT  seconds allowed per bench (default 1200): a solver that is not affordable
 #                at a resolution is recorded as "over N s" and the loop goes on
 #   plus MPSFLOW, MPSFLOW_BENCH_DIR, OUT_MD (bench/lib.sh)
 # Each bench starts from the wake checkpoint of bench/make-wake-checkpoint.sh where one exists
-# ($MPSFLOW_BENCH_DIR/wake-square-re200-d10-dxN), else from rest; the table's start column
-# says which, with the checkpoint's time.
+# ($MPSFLOW_BENCH_DIR/wake-square-re200-d10-dxN), else from the validation run's
+# (runs/validation/square-re200-dN/checkpoint.bin, scripts/validate.sh), else from rest; the
+# table's start column says which, with the checkpoint's time.
 # How long: 4 solvers x 25 steps at D/dx = 10 took a minute (load 6 on 2 cores); D/dx = 25
 # has 6.3 times the particles and more CG iterations per solve, so expect tens of minutes
 # for the default 50 steps, CHOLMOD and CG-Jacobi the dearest (BENCH_TIMEOUT bounds each).
@@ -23,7 +26,7 @@ set -euo pipefail
 case_file=$root/cases/square-re200-d10.ini
 RESOLUTIONS=${RESOLUTIONS:-10 15 20 25}
 SOLVERS=${SOLVERS:-cg_jacobi cg_ic0 cg_amg cholmod}
-STEPS=${STEPS:-50} WARMUP=${WARMUP:-5} BENCH_TIMEOUT=${BENCH_TIMEOUT:-1200}
+STEPS=${STEPS:-50} WARMUP=${WARMUP:-5} BENCH_TIMEOUT=${BENCH_TIMEOUT:-1200} CFL=${CFL:-0.2}
 mach=$(machine) rev=$(checkout) # before the benches load the machine and the record changes
 log=$(mktemp "${TMPDIR:-/tmp}/mpsflow-resolutions.XXXXXX")
 trap 'rm -f "$log"' EXIT
@@ -32,11 +35,13 @@ rows=""
 for n in $RESOLUTIONS; do
 	wake=$(wake_dir "$case_file" "$n")
 	restart=()
+	[ -s "$wake/checkpoint.bin" ] || wake=$root/runs/validation/square-re200-d$n
 	[ -s "$wake/checkpoint.bin" ] && restart=(--restart "$wake/checkpoint.bin")
 	for solver in $SOLVERS; do
 		echo "D/dx = $n, $solver, ${restart[1]:-from rest}" >&2
 		set +e
 		timeout "$BENCH_TIMEOUT" "$MPSFLOW" bench "$case_file" --set geometry.d_over_dx="$n" \
+			--set case.name=square-re200-d"$n" --set time.cfl="$CFL" --set time.t_end=10000 \
 			--set solver.ppe_solver="$solver" "${restart[@]}" --steps "$STEPS" \
 			--warmup "$WARMUP" >"$log" 2>&1
 		rc=$?
@@ -67,9 +72,9 @@ done
 	echo
 	echo "## Resolutions and PPE solvers ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev, binary ${bin_commit:-?})"
 	echo "Machine: $mach; ${threads:-?} thread(s) (OMP_NUM_THREADS); $STEPS timed steps after"
-	echo "$WARMUP warm-up; dt is the case's (CFL-chosen, so it scales with dx)."
-	echo "Command: \`${OMP_WAIT_POLICY:+OMP_WAIT_POLICY=$OMP_WAIT_POLICY }${OMP_NUM_THREADS:+OMP_NUM_THREADS=$OMP_NUM_THREADS }RESOLUTIONS=\"$RESOLUTIONS\" SOLVERS=\"$SOLVERS\" STEPS=$STEPS WARMUP=$WARMUP bench/resolutions.sh\`"
-	echo "(\`mpsflow bench cases/square-re200-d10.ini --set geometry.d_over_dx=N --set solver.ppe_solver=S\`)."
+	echo "$WARMUP warm-up; dt from CFL $CFL (it scales with dx)."
+	echo "Command: \`${OMP_WAIT_POLICY:+OMP_WAIT_POLICY=$OMP_WAIT_POLICY }${OMP_NUM_THREADS:+OMP_NUM_THREADS=$OMP_NUM_THREADS }RESOLUTIONS=\"$RESOLUTIONS\" SOLVERS=\"$SOLVERS\" STEPS=$STEPS WARMUP=$WARMUP CFL=$CFL bench/resolutions.sh\`"
+	echo "(\`mpsflow bench cases/square-re200-d10.ini --set geometry.d_over_dx=N --set case.name=square-re200-dN --set time.cfl=$CFL --set time.t_end=10000 --set solver.ppe_solver=S [--restart CHECKPOINT]\`)."
 	echo
 	echo "| D/dx | start | PPE solver | fluid particles | dt (D/U) | s/step | s per D/U | particle-steps/s | PPE share | PPE it mean / max | neighbours s/step | PPE solve s/step | peak RSS MB / B per particle |"
 	echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"

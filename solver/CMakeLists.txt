@@ -30,16 +30,17 @@ add_library(mpsflow_core STATIC
   stats.c
   summarize.c
   wake.c
+  ${CMAKE_BINARY_DIR}/version.c
 )
+add_dependencies(mpsflow_core mpsflow_version)
 target_include_directories(mpsflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mpsflow_core PRIVATE
-  MPSFLOW_COMMIT="${MPSFLOW_COMMIT}" MPSFLOW_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
-  _POSIX_C_SOURCE=200809L)
+  MPSFLOW_BUILD_TYPE="${CMAKE_BUILD_TYPE}" _POSIX_C_SOURCE=200809L)
 target_link_libraries(mpsflow_core PUBLIC PkgConfig::INIH PkgConfig::FFTW3 CHOLMOD::CHOLMOD
                       OpenMP::OpenMP_C m
                       PRIVATE mpsflow_hdf5)
 
 add_executable(mpsflow main.c)
 target_compile_definitions(mpsflow PRIVATE _POSIX_C_SOURCE=200809L
-  MPSFLOW_COMMIT="${MPSFLOW_COMMIT}" MPSFLOW_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  MPSFLOW_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(mpsflow PRIVATE mpsflow_core)

@@ -24,6 +24,7 @@
 #include "checkpoint.h"
 #include "means.h"
 #include "sim.h"
+#include "version.h"
 
 enum {
 	PH_NEIGHBOURS, PH_PREDICT, PH_COLLISION, PH_DENSITY, PH_ASSEMBLE, PH_SOLVE, PH_CORRECT,
@@ -265,7 +266,7 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 		snprintf(key, sizeof key, "share_%s", phase_names[q][1]);
 		line_put(&l, key, "%.17g", wall > 0.0 ? ph[q] / wall : 0.0);
 	}
-	line_str(&l, "commit", MPSFLOW_COMMIT);
+	line_str(&l, "commit", mpsflow_commit);
 	line_str(&l, "build_type", MPSFLOW_BUILD_TYPE);
 	if (l.len >= sizeof l.buf) {
 		fprintf(err, "mpsflow bench: JSON line too long\n");

@@ -10,6 +10,7 @@
 #include "config.h"
 #include "run.h"
 #include "summarize.h"
+#include "version.h"
 
 static const char USAGE[] =
 	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"
@@ -57,7 +58,7 @@ int main(int argc, char **argv)
 		return 0;
 	}
 	if (!strcmp(argv[1], "--version")) {
-		printf("mpsflow %s (%s)\n", MPSFLOW_COMMIT, MPSFLOW_BUILD_TYPE);
+		printf("mpsflow %s (%s)\n", mpsflow_commit, MPSFLOW_BUILD_TYPE);
 		return 0;
 	}
 	const char *cmd = argv[1];

@@ -20,6 +20,7 @@
 #include "sim.h"
 #include "summarize.h"
 #include "summary.h"
+#include "version.h"
 #ifdef MPSFLOW_HAVE_CATALYST
 #include "catalyst.h"
 #endif
@@ -268,7 +269,7 @@ static void summarise(const char *dir, const struct sim *s, const struct run_opt
 	summary_num(&j, "t_end_over_d_u", sim_time(s) / du);
 	summary_num(&j, "wall_s", wall);
 	summary_int(&j, "threads", omp_get_max_threads());
-	summary_str(&j, "commit", MPSFLOW_COMMIT);
+	summary_str(&j, "commit", mpsflow_commit);
 	summary_str(&j, "build_type", MPSFLOW_BUILD_TYPE);
 	summary_str(&j, "command", o->command ? o->command : "");
 	summary_int(&j, "exit_code", mps_exit_code(rc));
