@@ -5,9 +5,11 @@
 # usage: nice -n 10 bench/threads.sh [D_OVER_DX]      (default 10)
 #   THREADS   thread counts (default "1 2"); the first is the reference of the speed-up
 #   SOLVER    PPE solver (default: the case's); STEPS, WARMUP (default 50 and 5)
+#   CFL       time.cfl (default 0.2, the validation runs'; a checkpoint needs its own dt)
 #   plus MPSFLOW, MPSFLOW_BENCH_DIR, OUT_MD (bench/lib.sh)
 # The case is cases/square-re200-d10.ini at geometry.d_over_dx = D_OVER_DX, from the wake
-# checkpoint of bench/make-wake-checkpoint.sh where one exists, else from rest.
+# checkpoint of bench/make-wake-checkpoint.sh where one exists, else from the validation run's
+# (runs/validation/square-re200-dN/checkpoint.bin), else from rest.
 # How long: 2 x 25 steps at D/dx = 10 took 25-60 s (load 6 on 2 cores; the minute with
 # libgomp's spinning barriers); at D/dx = 25 several minutes.
 set -euo pipefail
@@ -15,11 +17,13 @@ set -euo pipefail
 . "$(dirname "$0")/lib.sh"
 case_file=$root/cases/square-re200-d10.ini
 n=${1:-10}
-THREADS=${THREADS:-1 2} STEPS=${STEPS:-50} WARMUP=${WARMUP:-5}
-sets=(--set geometry.d_over_dx="$n")
+THREADS=${THREADS:-1 2} STEPS=${STEPS:-50} WARMUP=${WARMUP:-5} CFL=${CFL:-0.2}
+sets=(--set geometry.d_over_dx="$n" --set case.name=square-re200-d"$n" --set time.cfl="$CFL"
+	--set time.t_end=10000)
 [ -n "${SOLVER:-}" ] && sets+=(--set solver.ppe_solver="$SOLVER")
 wake=$(wake_dir "$case_file" "$n")
 restart=()
+[ -s "$wake/checkpoint.bin" ] || wake=$root/runs/validation/square-re200-d$n
 [ -s "$wake/checkpoint.bin" ] && restart=(--restart "$wake/checkpoint.bin")
 mach=$(machine) rev=$(checkout) # before the benches load the machine and the record changes
 log=$(mktemp "${TMPDIR:-/tmp}/mpsflow-threads.XXXXXX")
@@ -53,7 +57,7 @@ done
 	echo
 	echo "## Threads ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev, binary ${bin_commit:-?})"
 	echo "Machine: $mach. $head; $STEPS timed steps after $WARMUP warm-up."
-	echo "Command: \`${OMP_WAIT_POLICY:+OMP_WAIT_POLICY=$OMP_WAIT_POLICY }THREADS=\"$THREADS\" STEPS=$STEPS WARMUP=$WARMUP${SOLVER:+ SOLVER=$SOLVER} bench/threads.sh $n\`."
+	echo "Command: \`${OMP_WAIT_POLICY:+OMP_WAIT_POLICY=$OMP_WAIT_POLICY }THREADS=\"$THREADS\" STEPS=$STEPS WARMUP=$WARMUP CFL=$CFL${SOLVER:+ SOLVER=$SOLVER} bench/threads.sh $n\`."
 	echo "Columns after the speed-up: seconds per step of each phase."
 	echo
 	echo "| threads | s/step | speed-up | neighbours | predict | collision | density+div | PPE assembly | PPE solve | correct | boundary | other | PPE it |"
