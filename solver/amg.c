@@ -32,6 +32,14 @@
  *     count: inside a block the sweep uses the newest values, across blocks the values from
  *     before the sweep (hybrid Gauss-Seidel with a fixed partition), so results are identical
  *     for any number of threads. The pre-sweep starts from zero and skips the zero terms.
+ *     The fine level's smoother and restriction read the matrix values rounded to float (a
+ *     copy made in amg_setup; sums in double): a third fewer bytes per entry in the cycle's
+ *     three fine passes, which bound its speed at D/dx >= 15. The cycle is then the exact one
+ *     of the rounded matrix A~ (symmetric, as rounding is), with coarse levels built from A in
+ *     double; |A~ - A| <= 6e-8 |A| entrywise leaves the argument below intact and the CG
+ *     iteration counts unchanged (measured at D/dx = 15 and 25: 13.7 and 12.4 both ways).
+ *     The PPE solve: 9 % faster at D/dx = 15 (developed wake), 16 % at 25 (from rest), best
+ *     of two on a quiet machine (docs/benchmarks.md).
  *  6. Coarsest level (<= COARSE_ROWS rows): dense LDL^T. A pivot below 1e-10 of its
  *     diagonal is a null direction (the constant of an all-Neumann problem): its component is
  *     set to zero, which gives a symmetric positive semi-definite solve that is exact on the
@@ -58,7 +66,8 @@
  *
  * Memory: amg_create allocates everything: per level l, arrays for capacity_rows / 2^l rows
  * (a level that would not halve ends the hierarchy), about 110 bytes per fine row in all, and
- * one pool of capacity_nnz entries (12 bytes each) for all coarse matrices. Coarse levels
+ * one pool of capacity_nnz entries (12 bytes each) for all coarse matrices, and the float copy
+ * of the fine values (4 bytes per entry). Coarse levels
  * take 4-14 % of the fine nnz here, but the pool must also hold the uncompacted rows of the
  * level being built, bounded by the nnz of its fine level. If the pool or MAX_LEVELS runs
  * out, the hierarchy ends there and its last level is smoothed instead of factored. */
@@ -87,6 +96,7 @@ struct level {
 	size_t n, nnz, cap;             /* rows, entries, row capacity */
 	const uint32_t *row_start, *col; /* the matrix (borrowed on level 0) */
 	const double *val;
+	const float *fval;              /* level 0: val rounded to float, what the cycle reads */
 	uint32_t *own_row_start;        /* cap + 1: storage of a coarse level's row_start */
 	double *inv_diag;               /* 1 / a_ii, 0 for a vanishing diagonal */
 	uint32_t *seg;                  /* 3 cap: where each row's block segments start */
@@ -104,6 +114,7 @@ struct amg {
 	struct level lev[MAX_LEVELS];
 	uint32_t *pool_col; /* cap_nnz: all coarse matrices */
 	double *pool_val;
+	float *val0;        /* cap_nnz: the fine matrix in single precision */
 	double *dense, *pivot, *work; /* DENSE_MAX^2 LDL^T factor, DENSE_MAX, DENSE_MAX */
 	uint32_t *marker;             /* nthreads x marker_cap, NONE between uses */
 	size_t marker_cap;
@@ -140,6 +151,7 @@ enum mps_status amg_create(size_t capacity_rows, size_t capacity_nnz, struct amg
 	a->marker_cap = a->lev[1].cap;
 	ok = ok && (a->pool_col = malloc(pool * sizeof(uint32_t))) &&
 	     (a->pool_val = malloc(pool * sizeof(double))) &&
+	     (a->val0 = malloc(pool * sizeof(float))) &&
 	     (a->dense = malloc((size_t)DENSE_MAX * DENSE_MAX * sizeof(double))) &&
 	     (a->pivot = malloc(DENSE_MAX * sizeof(double))) &&
 	     (a->work = malloc(DENSE_MAX * sizeof(double))) &&
@@ -164,7 +176,8 @@ void amg_destroy(struct amg **pa)
 		free(L->own_row_start), free(L->inv_diag), free(L->seg), free(L->agg), free(L->member_start);
 		free(L->member), free(L->x), free(L->own_b), free(L->old), free(L->save);
 	}
-	free(a->pool_col), free(a->pool_val), free(a->dense), free(a->pivot), free(a->work);
+	free(a->pool_col), free(a->pool_val), free(a->val0), free(a->dense), free(a->pivot);
+	free(a->work);
 	free(a->marker);
 	free(a);
 	*pa = NULL;
@@ -424,6 +437,13 @@ enum mps_status amg_setup(struct amg *a, size_t n, const uint32_t *row_start, co
 	struct level *f = &a->lev[0];
 	f->n = n, f->nnz = row_start[n];
 	f->row_start = row_start, f->col = col, f->val = val;
+	/* the cycle reads the fine matrix in single precision: a third less memory traffic in
+	 * its three fine-level passes; the hierarchy is built from the double values */
+	f->fval = a->val0;
+	size_t nnz = row_start[n];
+#pragma omp parallel for if (nnz > PAR_MIN) schedule(static)
+	for (size_t k = 0; k < nnz; k++)
+		a->val0[k] = (float)val[k];
 	enum mps_status st = scan_rows(f);
 	if (st != MPS_OK)
 		return st;
@@ -455,6 +475,7 @@ static void smooth(const struct level *L, const double *b, double *x, int backwa
 	size_t n = L->n, nblk = (n + GS_BLOCK - 1) / GS_BLOCK;
 	const uint32_t *rs = L->row_start, *col = L->col;
 	const double *val = L->val;
+	const float *fv = L->fval;
 	double *old = L->old;
 	memcpy(old, x, n * sizeof *x);
 #pragma omp parallel for if (n > PAR_MIN) schedule(static)
@@ -463,9 +484,12 @@ static void smooth(const struct level *L, const double *b, double *x, int backwa
 		for (size_t q = lo; q < hi; q++) {
 			size_t i = backward ? hi - 1 - (q - lo) : q;
 			const uint32_t *seg = L->seg + 3 * i;
-			double t = b[i] - csr_dot(val, col, old, rs[i], seg[0]) -
-				   csr_dot(val, col, x, seg[0], seg[2]) -
-				   csr_dot(val, col, old, seg[2], rs[i + 1]);
+			double t = fv ? b[i] - csr_dot_f(fv, col, old, rs[i], seg[0]) -
+					       csr_dot_f(fv, col, x, seg[0], seg[2]) -
+					       csr_dot_f(fv, col, old, seg[2], rs[i + 1])
+				      : b[i] - csr_dot(val, col, old, rs[i], seg[0]) -
+					       csr_dot(val, col, x, seg[0], seg[2]) -
+					       csr_dot(val, col, old, seg[2], rs[i + 1]);
 			x[i] += t * L->inv_diag[i];
 		}
 	}
@@ -481,7 +505,9 @@ static void smooth_from_zero(const struct level *L, const double *b, double *x)
 	for (size_t blk = 0; blk < nblk; blk++) {
 		size_t lo = blk * GS_BLOCK, hi = lo + GS_BLOCK < n ? lo + GS_BLOCK : n;
 		for (size_t i = lo; i < hi; i++) {
-			double t = b[i] - csr_dot(val, col, x, L->seg[3 * i], L->seg[3 * i + 1]);
+			uint32_t k0 = L->seg[3 * i], k1 = L->seg[3 * i + 1];
+			double t = b[i] - (L->fval ? csr_dot_f(L->fval, col, x, k0, k1)
+						   : csr_dot(val, col, x, k0, k1));
 			x[i] = t * L->inv_diag[i];
 		}
 	}
@@ -497,7 +523,9 @@ static void restrict_residual(const struct level *L, const double *b, const doub
 		double sum = 0.0;
 		for (uint32_t m = L->member_start[I]; m < L->member_start[I + 1]; m++) {
 			uint32_t i = L->member[m];
-			sum += b[i] - csr_dot(L->val, L->col, x, L->row_start[i], L->row_start[i + 1]);
+			uint32_t k0 = L->row_start[i], k1 = L->row_start[i + 1];
+			sum += b[i] - (L->fval ? csr_dot_f(L->fval, L->col, x, k0, k1)
+					       : csr_dot(L->val, L->col, x, k0, k1));
 		}
 		c->own_b[I] = sum;
 	}

@@ -25,4 +25,20 @@ static inline double csr_dot(const double *val, const uint32_t *col, const doubl
 	return t0 + t1;
 }
 
+/* The same with the values stored in single precision (the AMG cycle's fine level), summed
+ * in double. */
+static inline double csr_dot_f(const float *val, const uint32_t *col, const double *x,
+			       uint32_t k0, uint32_t k1)
+{
+	double t0 = 0.0, t1 = 0.0;
+	uint32_t k = k0;
+	for (; k + 1 < k1; k += 2) {
+		t0 += (double)val[k] * x[col[k]];
+		t1 += (double)val[k + 1] * x[col[k + 1]];
+	}
+	if (k < k1)
+		t0 += (double)val[k] * x[col[k]];
+	return t0 + t1;
+}
+
 #endif
