@@ -232,7 +232,6 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 		a->row_start[r + 1] += a->row_start[r];
 	a->nnz = n ? a->row_start[n] : 0;
 	int dirichlet = 0;
-	const uint32_t inner_end = re_l <= nb->inner_radius; /* all of a row in the inner part */
 #pragma omp parallel reduction(| : dirichlet) num_threads(s->nthreads)
 	{
 #ifdef _OPENMP
@@ -249,9 +248,10 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 			/* row r in list order: the diagonal, then the inner part's unknowns (up to
 			 * m_in), then the outer part's; each run is nearly ascending (the lists are
 			 * in cell order, and so are the particles after a reorder) */
-			uint32_t m = 1, m_in = 1, k_in = inner_end ? nb->count[i] : nb->inner[i];
+			const uint32_t e = neighbours_span(nb, i, re_l), k_in = nb->inner[i];
+			uint32_t m = 1, m_in = 1;
 			double diag = 0.0, rhs = source[i];
-			for (uint32_t k = 0, e = neighbours_span(nb, i, re_l); k < e; k++) {
+			for (uint32_t k = 0; k < e; k++) {
 				uint32_t j = li[k];
 				if (k == k_in)
 					m_in = m;
@@ -272,7 +272,7 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 					dirichlet = 1;
 				}
 			}
-			if (k_in >= neighbours_span(nb, i, re_l))
+			if (k_in >= e) /* the loop did not reach an outer part */
 				m_in = m;
 			if (eps_rel > 0.0) {
 				diag *= 1.0 + eps_rel;

@@ -21,8 +21,20 @@
 
 static void matrix_checks(const struct ppe_csr *a)
 {
-	size_t asym = 0, sign = 0, rowsum = 0;
+	size_t asym = 0, sign = 0, rowsum = 0, order = 0, nodiag = 0;
 	double maxdiag = 0.0;
+	/* columns strictly ascending with the diagonal among them (the rows are merged from the
+	 * two parts of the split neighbour lists; IC(0), AMG and CHOLMOD rely on the order) */
+	for (size_t i = 0; i < a->n; i++) {
+		int diag = 0;
+		for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++) {
+			order += k > a->row_start[i] && a->col[k] <= a->col[k - 1];
+			diag += a->col[k] == i;
+		}
+		nodiag += diag != 1;
+	}
+	CHECK(order == 0, "%zu entries out of ascending column order", order);
+	CHECK(nodiag == 0, "%zu rows without exactly one diagonal entry", nodiag);
 	for (size_t i = 0; i < a->n; i++)
 		for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++)
 			if (a->col[k] == i)
