@@ -27,6 +27,22 @@ case_file=cases/square-re200-d10.ini
 base=results/square-re200/d10/forces.csv.gz
 common=(--set output.snapshot_interval=0 --quiet)
 series=("base=$base")
+
+# from_rest LABEL NAME KEY=VALUE...: the case from rest to 120 D/U with the keys set, into
+# runs/sensitivity/NAME (resumed from its checkpoint if there is one); a run that fails is
+# reported and left out of the table (where it failed is in its diagnostics and summary).
+from_rest() {
+	local label=$1 out=runs/sensitivity/$2 sets=() restart=()
+	shift 2
+	for kv in "$@"; do sets+=(--set "$kv"); done
+	[ -f "$out/checkpoint.bin" ] && restart=(--restart "$out/checkpoint.bin")
+	if OMP_NUM_THREADS=1 "$MPSFLOW" run "$case_file" "${common[@]}" "${sets[@]}" \
+		--set time.t_end=6000 "${restart[@]}" --out "$out"; then
+		series+=("$label=$out/forces.csv")
+	else
+		echo "$label: exit $? (not in the table)" >&2
+	fi
+}
 case $mode in
 tol)
 	ckpt=${CHECKPOINT:-runs/square-re200-d10/checkpoint.bin}
@@ -43,29 +59,11 @@ tol)
 	/usr/bin/python3 bench/sensitivity.py --d-over-u 50 --from 130 --to 200 "${series[@]}"
 	;;
 dt)
-	for cfl in "${@:-0.3 0.4 0.5}"; do
-		for c in $cfl; do
-			out=runs/sensitivity/cfl-$c
-			restart=()
-			[ -f "$out/checkpoint.bin" ] && restart=(--restart "$out/checkpoint.bin")
-			OMP_NUM_THREADS=1 "$MPSFLOW" run "$case_file" "${common[@]}" --set time.cfl="$c" \
-				--set time.t_end=6000 "${restart[@]}" --out "$out" || echo "CFL $c: exit $?"
-			series+=("CFL $c=$out/forces.csv")
-		done
-	done
+	for c in ${*:-0.3 0.4 0.5}; do from_rest "CFL $c" "cfl-$c" time.cfl="$c"; done
 	/usr/bin/python3 bench/sensitivity.py --d-over-u 50 --from 60 --to 120 "${series[@]}"
 	;;
 lap)
-	for rel in "${@:-2.1}"; do
-		for r in $rel; do
-			out=runs/sensitivity/rel-$r
-			restart=()
-			[ -f "$out/checkpoint.bin" ] && restart=(--restart "$out/checkpoint.bin")
-			OMP_NUM_THREADS=1 "$MPSFLOW" run "$case_file" "${common[@]}" --set time.cfl=0.2 --set mps.re_l_over_dx="$r" \
-				--set time.t_end=6000 "${restart[@]}" --out "$out" || echo "re_l $r: exit $?"
-			series+=("re_l $r dx=$out/forces.csv")
-		done
-	done
+	for r in ${*:-2.1}; do from_rest "re_l $r dx" "rel-$r" time.cfl=0.2 mps.re_l_over_dx="$r"; done
 	/usr/bin/python3 bench/sensitivity.py --d-over-u 50 --from 60 --to 120 "${series[@]}"
 	;;
 *) echo "usage: bench/sensitivity.sh tol|dt|lap [VALUES...]" >&2; exit 2 ;;
