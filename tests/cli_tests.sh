@@ -56,6 +56,14 @@ regression)
 	/usr/bin/python3 "$src/tests/check_regression.py" "$src/tests/reference/regression-forces.csv" \
 		"$out" 1e-8
 	expect "[ $? -eq 0 ]" "forces as the reference"
+	# the cell-order reorder at every step (default: every 20) must not change them either: a
+	# slot-indexed array the permutation forgot would show here at once
+	"$bin" run "$src/cases/square-re200-d10.ini" "${short_body[@]}" --steps 40 \
+		--set solver.reorder_interval=1 --out "$out-reorder" >/dev/null
+	expect "[ $? -eq 0 ]" "40 steps, reordered every step, exit 0"
+	/usr/bin/python3 "$src/tests/check_regression.py" "$src/tests/reference/regression-forces.csv" \
+		"$out-reorder" 1e-8
+	expect "[ $? -eq 0 ]" "forces as the reference, reordered every step"
 	;;
 shedding|steady)
 	if [ "$name" = shedding ]; then re=200 t_end=3000; else re=40 t_end=15000; fi
