@@ -134,7 +134,8 @@ size_t sim_memory_bytes(const struct sim *s)
 	size_t cap = s->p->capacity, slots = s->nb->max_per;
 	size_t per = 9 * sizeof(double) + sizeof(int64_t) + 3; /* particles */
 	per += 12 * sizeof(double) + 1 + 4 + 8;                  /* scratch, permutation */
-	per += 4 * sizeof(uint32_t) + slots * sizeof(uint32_t);  /* neighbours */
+	per += 5 * sizeof(uint32_t) + 2 * sizeof(double) +       /* neighbours: grid, counts, */
+	       slots * sizeof(uint32_t);                         /* cell-order positions, lists */
 	per += (slots + 1) * (sizeof(uint32_t) + sizeof(double)) * (s->cfg.ppe_solver == MPS_PPE_CG_IC0 ? 2 : 1);
 	per += 8 * sizeof(double) + 2 * sizeof(uint32_t);        /* PPE vectors */
 	return cap * per;
@@ -490,8 +491,10 @@ enum mps_status sim_step(struct sim *s)
 
 	/* Step 0: every reorder_interval steps the particles go to cell order (sums then walk
 	 * memory in order; a developed wake has mixed them), then the neighbour lists at r^n,
-	 * cut-off re_max + skin. The step number alone decides, so a restart repeats it. No
-	 * slot-indexed state survives a step except in struct particles. */
+	 * cut-off re_max + skin. The step number alone decides, so a restart repeats it. The
+	 * scratch arrays of struct sim are rewritten within each step before they are read;
+	 * state kept across steps by slot lives in struct particles, or finds its slots again
+	 * by id (means.c). */
 	if (s->cfg.reorder_interval > 0 && s->step % s->cfg.reorder_interval == 0) {
 		neighbours_cell_order(s->nb, p, s->perm);
 		particles_permute(p, s->perm, s->permute_buf);
