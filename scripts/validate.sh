@@ -16,12 +16,15 @@
 #   (shedding runs),
 #   centreline.csv, surface_pressure.csv. Cost at D/dx = 10: about 5-13 s per D/U on one
 #   core of the 2-core machine; D/dx = 15 about 2.5 times that (docs/validation.md).
+#   Checkpoints every 5 D/U. A long run that goes on while the tree is rebuilt should run a
+#   copy of the binary: MPSFLOW=/tmp/mpsflow scripts/validate.sh ... (default build/solver/mpsflow).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-channel}
 shift || true
 bash scripts/setup.sh >/dev/null
 bash scripts/build.sh >/dev/null
+bin=${MPSFLOW:-build/solver/mpsflow}
 case $what in
 channel)
 	status=0
@@ -31,7 +34,7 @@ channel)
 			res=results/channel/d$d
 			mkdir -p "$res"
 			# D/U = 250 s: t_end 20 D/U, snapshots every 0.5 D/U, checkpoints every 5 D/U
-			cmd="build/solver/mpsflow run cases/channel-d$d.ini --set time.t_end=5000 --set output.snapshot_interval=125 --set output.checkpoint_interval=1250 --out $run --quiet"
+			cmd="$bin run cases/channel-d$d.ini --set time.t_end=5000 --set output.snapshot_interval=125 --set output.checkpoint_interval=1250 --out $run --quiet"
 			if [ -f "$run/checkpoint.bin" ] && [ "${FRESH:-0}" != 1 ]; then
 				cmd="$cmd --restart $run/checkpoint.bin"   # resume an interrupted run
 			fi
@@ -64,13 +67,14 @@ square)
 	# t_end in s from D/U of the case (D and U from check's resolved case)
 	du=$(build/solver/mpsflow check "$case_file" | awk '$1=="d"{d=$3} $1=="u"{u=$3} END{print d/u}')
 	t_end=$(awk -v a="$tend" -v b="$du" 'BEGIN{printf "%.10g", a*b}')
-	cmd="build/solver/mpsflow run $case_file --set geometry.d_over_dx=$d --set case.name=square-re$re-d$d --set time.cfl=0.2 --set time.t_end=$t_end --set output.snapshot_interval=0 --out $run --quiet"
+	# CFL 0.2: a D/U is 5 D/dx steps, so a checkpoint every 25 D/dx steps is one every 5 D/U
+	cmd="$bin run $case_file --set geometry.d_over_dx=$d --set case.name=square-re$re-d$d --set time.cfl=0.2 --set time.t_end=$t_end --set output.snapshot_interval=0 --set output.checkpoint_interval=$((25 * d)) --out $run --quiet"
 	if [ -f "$run/checkpoint.bin" ] && [ "${FRESH:-0}" != 1 ]; then
 		cmd="$cmd --restart $run/checkpoint.bin"
 	fi
 	echo "$cmd"
 	$cmd
-	build/solver/mpsflow summarize "$run"
+	$bin summarize "$run"
 	mkdir -p "$res"
 	for f in summary.json lift_spectrum.csv centreline.csv surface_pressure.csv; do
 		[ -f "$run/$f" ] && cp "$run/$f" "$res/"   # no spectrum for a steady run

@@ -23,6 +23,7 @@ add_library(mpsflow_core STATIC
   diagnostics.c
   io_hdf5.c
   means.c
+  remap.c
   io_series.c
   summary.c
   bench.c

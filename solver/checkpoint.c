@@ -149,13 +149,23 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 	ok = ok && snaps && get(f, &h, snaps, (size_t)st.n_snap * sizeof(int64_t));
 	uint64_t elen = 0;
 	ok = ok && get(f, &h, &elen, sizeof elen);
+	if (ok && !extra) { /* skipped, but still part of the checksum */
+		unsigned char buf[4096];
+		for (uint64_t left = elen; ok && left > 0;) {
+			size_t n = left < sizeof buf ? (size_t)left : sizeof buf;
+			ok = get(f, &h, buf, n);
+			left -= n;
+		}
+		extra_len = (size_t)elen;
+	}
 	if (ok && elen != extra_len) {
 		fprintf(err, "%s: checkpoint holds %llu bytes of time means, the case needs %zu "
 			     "(the means grid or body changed)\n",
 			path, (unsigned long long)elen, extra_len);
 		goto done;
 	}
-	ok = ok && get(f, &h, extra, extra_len);
+	if (extra)
+		ok = ok && get(f, &h, extra, extra_len);
 	uint64_t expect = h, stored = 0;
 	ok = ok && fread(&stored, sizeof stored, 1, f) == 1;
 	if (!ok || stored != expect) {
@@ -172,6 +182,33 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 	rc = MPS_OK;
 done:
 	free(snaps);
+	fclose(f);
+	return rc;
+}
+
+enum mps_status checkpoint_peek(const char *path, double *d_over_dx, double *dt, double *time,
+				FILE *err)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f) {
+		fprintf(err, "%s: cannot open checkpoint: %s\n", path, strerror(errno));
+		return MPS_ERR_INPUT;
+	}
+	uint64_t h = 0;
+	char magic[16];
+	struct fingerprint fp;
+	struct state st;
+	enum mps_status rc = MPS_ERR_INPUT;
+	if (!get(f, &h, magic, sizeof magic) || memcmp(magic, MAGIC, sizeof magic) != 0)
+		fprintf(err, "%s: not an mpsflow checkpoint (bad magic)\n", path);
+	else if (!get(f, &h, &fp, sizeof fp) || !get(f, &h, &st, sizeof st))
+		fprintf(err, "%s: truncated checkpoint\n", path);
+	else if (!(fp.d_over_dx >= 2) || !(fp.dt > 0) || st.step < 0)
+		fprintf(err, "%s: corrupt checkpoint (D/dx %g, dt %g s, step %lld)\n", path,
+			fp.d_over_dx, fp.dt, (long long)st.step);
+	else
+		*d_over_dx = fp.d_over_dx, *dt = fp.dt, *time = (double)st.step * fp.dt,
+		rc = MPS_OK;
 	fclose(f);
 	return rc;
 }

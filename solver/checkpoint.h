@@ -19,9 +19,15 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 				 size_t n_snap, const void *extra, size_t extra_len) MPS_MUST_CHECK;
 
 /* Read into a sim created from the same case. *snap_steps is malloc'ed (caller frees). The
- * extra block must have exactly extra_len bytes (a mismatch is MPS_ERR_INPUT). */
+ * extra block must have exactly extra_len bytes (a mismatch is MPS_ERR_INPUT); extra = NULL
+ * skips it, whatever its length (it still counts in the checksum). */
 enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_steps,
 				size_t *n_snap, void *extra, size_t extra_len,
+				FILE *err) MPS_MUST_CHECK;
+
+/* The resolution, time step and time (s) a checkpoint was written at, from its header only
+ * (the checksum is checked by checkpoint_read). */
+enum mps_status checkpoint_peek(const char *path, double *d_over_dx, double *dt, double *time,
 				FILE *err) MPS_MUST_CHECK;
 
 #endif

@@ -14,7 +14,8 @@
 
 static const char USAGE[] =
 	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"
-	"                        [--restart CHECKPOINT] [--quiet] [--catalyst SCRIPT]...\n"
+	"                        [--restart CHECKPOINT | --init-from CHECKPOINT] [--quiet]\n"
+	"                        [--catalyst SCRIPT]...\n"
 	"       mpsflow check CASE [--set SECTION.KEY=VALUE]... [--catalyst SCRIPT]...\n"
 	"       mpsflow check --keys [--markdown]\n"
 	"       mpsflow summarize DIR\n"
@@ -35,6 +36,9 @@ static const char USAGE[] =
 	"        JSON line (docs/benchmarks.md)\n"
 	"--steps N   stop after N steps (a checkpoint is written at the end)\n"
 	"--restart F continue from checkpoint F, bit for bit as the uninterrupted run\n"
+	"--init-from F  start at checkpoint F's time from its flow, remapped onto this case's\n"
+	"        lattice (F of the same geometry at another D/dx or dt; its time means are\n"
+	"        not carried over): a fine run from a coarse run's developed wake\n"
 	"--quiet     no progress lines\n"
 	"--catalyst SCRIPT  run a Catalyst pipeline in situ (repeatable; e.g.\n"
 	"        pipelines/vorticity.py), every catalyst.interval of simulated time; extracts\n"
@@ -109,6 +113,8 @@ int main(int argc, char **argv)
 			o.out_dir = argv[++a];
 		} else if (!strcmp(s, "--restart") && more && (is_run || is_bench)) {
 			o.restart = argv[++a];
+		} else if (!strcmp(s, "--init-from") && more && is_run) {
+			o.init_from = argv[++a];
 		} else if (!strcmp(s, "--steps") && more && is_run) {
 			char *end;
 			o.max_steps = strtol(argv[++a], &end, 10);
@@ -130,6 +136,8 @@ int main(int argc, char **argv)
 	}
 	if (!case_path)
 		return usage_error("missing case file", NULL);
+	if (o.restart && o.init_from)
+		return usage_error("--restart and --init-from exclude each other", NULL);
 
 	struct config cfg;
 	config_defaults(&cfg);

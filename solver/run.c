@@ -17,6 +17,7 @@
 #include "diagnostics.h"
 #include "io.h"
 #include "means.h"
+#include "remap.h"
 #include "sim.h"
 #include "summarize.h"
 #include "summary.h"
@@ -276,6 +277,7 @@ static void summarise(const char *dir, const struct sim *s, const struct run_opt
 	summary_str(&j, "exit_reason", reason_of(rc));
 	summary_str(&j, "message", rc == MPS_OK ? "" : s->fail_message);
 	summary_str(&j, "restarted_from", o->restart ? o->restart : "");
+	summary_str(&j, "initialised_from", o->init_from ? o->init_from : "");
 	summary_int(&j, "steps_this_run", steps_here);
 	summary_num(&j, "steps_per_s", wall > 0.0 ? (double)steps_here / wall : 0.0);
 	summary_int(&j, "particles_capacity", (long long)s->p->capacity);
@@ -334,6 +336,15 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		if (rc != MPS_OK)
 			goto done;
 		se.n = se.cap = n;
+	} else if (o->init_from) {
+		struct remap_counts rn;
+		if ((rc = remap_from_checkpoint(s, o->init_from, &rn, err)) != MPS_OK)
+			goto done;
+		fprintf(err, "mpsflow: started from %s at t = %.6g s = %.4g D/U (step %ld): fluid "
+			     "u, v, P from a linear fit at %zu particles, Shepard %zu, nearest %zu, "
+			     "none %zu\n",
+			o->init_from, sim_time(s), sim_time(s) * cfg->u / cfg->d, s->step, rn.linear,
+			rn.shepard, rn.nearest, rn.empty);
 	}
 	char path[4096];
 	/* in-situ only (snapshot_interval = 0): no snapshots folder either */

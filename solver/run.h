@@ -10,6 +10,7 @@
 struct run_options {
 	const char *out_dir;   /* default runs/<case name>, or the restart file's folder */
 	const char *restart;   /* checkpoint to continue from, or NULL */
+	const char *init_from; /* checkpoint of another resolution to start from (remap.h), or NULL */
 	long max_steps;        /* stop after this many steps of this invocation; < 0: no limit */
 	int quiet;
 	const char *command;   /* the command line, for summary.json */

@@ -3,7 +3,7 @@
 # binary (label integration) follow. Validation runs are labelled validation and are not
 # part of the default suite (scripts/validate.sh).
 set(MPS_UNIT_TESTS test_kernel test_operators test_neighbours test_config test_io test_ppe
-                   test_forces test_stats test_amg test_means test_wake)
+                   test_forces test_stats test_amg test_means test_wake test_remap)
 foreach(t ${MPS_UNIT_TESTS} test_flows)
   add_executable(${t} ${t}.c)
   target_link_libraries(${t} PRIVATE mpsflow_core mpsflow_hdf5)
@@ -14,7 +14,7 @@ set_tests_properties(${MPS_UNIT_TESTS} PROPERTIES LABELS unit)
 set_tests_properties(test_flows PROPERTIES LABELS analytic)
 
 # Integration: the binary end to end (tests/cli_tests.sh NAME BINARY SOURCE_DIR).
-foreach(t channel restart signal bad_input blowup check shedding steady regression)
+foreach(t channel restart remap signal bad_input blowup check shedding steady regression)
   add_test(NAME cli_${t}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh ${t} $<TARGET_FILE:mpsflow>
                    ${CMAKE_SOURCE_DIR})

@@ -6,6 +6,8 @@
 #   restart    40 steps in one go == 20 steps + restart + 20 steps, bit for bit (checkpoint
 #              file and every non-timing diagnostics column; with the square body also
 #              forces.csv, through the shedding kick)
+#   remap      --init-from: a D/dx = 15 run from a D/dx = 10 checkpoint starts at its time with
+#              its mean flow; with --restart, or from another domain, exit 2, nothing written
 #   signal     SIGTERM writes a checkpoint and exits 4; the run resumes from it
 #   bad_input  each class of bad input: exit 2, one message naming file, line and key,
 #              nothing written
@@ -121,6 +123,43 @@ restart)
 	expect "cmp -s '$work/d/checkpoint.bin' '$work/e/checkpoint.bin'" \
 		"body: checkpoint identical through the restart and the kick"
 	expect "cmp -s '$work/d/forces.csv' '$work/e/forces.csv'" "body: forces.csv identical"
+	;;
+remap)
+	# a run started from another resolution's checkpoint (--init-from, solver/remap.h): the
+	# small channel at D/dx = 10 from rest for 60 steps of its ramp (checkpoint), one step
+	# more from that checkpoint; then at D/dx = 15 from the same checkpoint
+	common=(--set geometry.height=0.6 --set geometry.centre_x=0.3 --set geometry.centre_y=0.3
+		--set output.snapshot_interval=0 --set output.checkpoint_interval=0 --quiet)
+	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --steps 60 --out "$work/coarse" &&
+	cp -r "$work/coarse" "$work/coarse61" &&
+	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --steps 1 \
+		--restart "$work/coarse61/checkpoint.bin"
+	expect "[ $? -eq 0 ]" "coarse run exits 0"
+	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --set geometry.d_over_dx=15 \
+		--steps 3 --init-from "$work/coarse/checkpoint.bin" --out "$work/fine" 2>"$work/fine.err"
+	expect "[ $? -eq 0 ]" "fine run from the coarse checkpoint exits 0"
+	row() { sed -n "$2p" "$1" | cut -d, -f"$3"; } # time_s is column 2, u_mean_m_s 11
+	t60=$(row "$work/coarse61/diagnostics.csv" 61 2) u60=$(row "$work/coarse61/diagnostics.csv" 61 11)
+	t61=$(row "$work/coarse61/diagnostics.csv" 62 2) u61=$(row "$work/coarse61/diagnostics.csv" 62 11)
+	t1=$(row "$work/fine/diagnostics.csv" 2 2) u1=$(row "$work/fine/diagnostics.csv" 2 11)
+	dt=$(json_val "$work/fine/summary.json" dt_s)
+	# the first fine step is the step of dt nearest the checkpoint's time, plus one
+	expect "awk 'BEGIN{d = $t1 - $dt - $t60; exit !(d <= $dt / 2 && -d <= $dt / 2)}'" \
+		"fine run starts at the coarse time ($t60 s; first fine step at $t1 s, dt $dt s)"
+	# its mean u is the coarse run's at that time (interpolated between its steps 60 and 61)
+	# within 0.5 %; the fine case's own start would be 0 (rest), the ramp moves it 2 % a step
+	expect "awk 'BEGIN{u = $u60 + ($u61 - $u60) * ($t1 - $t60) / ($t61 - $t60); print \"   coarse \" u \", fine \" $u1; exit !(u > 0 && ($u1 - u)^2 < (0.005 * u)^2)}'" \
+		"mean u of the first fine step as the coarse run's at that time, within 0.5 %"
+	expect "[ \"\$(json_val '$work/fine/summary.json' initialised_from)\" = '$work/coarse/checkpoint.bin' ]" \
+		"summary names the checkpoint it started from"
+	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --steps 1 \
+		--init-from "$work/coarse/checkpoint.bin" --restart "$work/coarse/checkpoint.bin" \
+		--out "$work/both" 2>/dev/null
+	expect "[ $? -eq 2 ] && [ ! -e '$work/both' ]" "--restart with --init-from: exit 2, nothing written"
+	"$bin" run "$case_file" --set geometry.length=1.1 "${common[@]}" --steps 1 \
+		--init-from "$work/coarse/checkpoint.bin" --out "$work/other" 2>"$work/other.err"
+	expect "[ $? -eq 2 ] && [ ! -e '$work/other' ] && grep -q 'coarse/checkpoint.bin' '$work/other.err'" \
+		"a checkpoint of another domain: exit 2, the file named, nothing written"
 	;;
 signal)
 	out=$work/sig
