@@ -16,6 +16,8 @@
 #   (shedding runs),
 #   centreline.csv, surface_pressure.csv. Cost at D/dx = 10: about 5-13 s per D/U on one
 #   core of the 2-core machine; D/dx = 15 about 2.5 times that (docs/validation.md).
+#   INIT_FROM=CHECKPOINT starts a new run from another resolution's developed state
+#   (mpsflow run --init-from); MEANS_START=T (D/U) starts its time means at T instead.
 #   Checkpoints every 5 D/U. A long run that goes on while the tree is rebuilt should run a
 #   copy of the binary: MPSFLOW=/tmp/mpsflow scripts/validate.sh ... (default build/solver/mpsflow).
 set -euo pipefail
@@ -67,10 +69,15 @@ square)
 	# t_end in s from D/U of the case (D and U from check's resolved case)
 	du=$(build/solver/mpsflow check "$case_file" | awk '$1=="d"{d=$3} $1=="u"{u=$3} END{print d/u}')
 	t_end=$(awk -v a="$tend" -v b="$du" 'BEGIN{printf "%.10g", a*b}')
-	# CFL 0.2: a D/U is 5 D/dx steps, so a checkpoint every 25 D/dx steps is one every 5 D/U
-	cmd="$bin run $case_file --set geometry.d_over_dx=$d --set case.name=square-re$re-d$d --set time.cfl=0.2 --set time.t_end=$t_end --set output.snapshot_interval=0 --set output.checkpoint_interval=$((25 * d)) --out $run --quiet"
+	ckpt=$(awk -v b="$du" 'BEGIN{printf "%.10g", 5*b}')   # a checkpoint every 5 D/U
+	cmd="$bin run $case_file --set geometry.d_over_dx=$d --set case.name=square-re$re-d$d --set time.cfl=0.2 --set time.t_end=$t_end --set output.snapshot_interval=0 --set output.checkpoint_interval=$ckpt --out $run --quiet"
+	if [ -n "${MEANS_START:-}" ]; then
+		cmd="$cmd --set means.start=$(awk -v a="$MEANS_START" -v b="$du" 'BEGIN{printf "%.10g", a*b}')"
+	fi
 	if [ -f "$run/checkpoint.bin" ] && [ "${FRESH:-0}" != 1 ]; then
 		cmd="$cmd --restart $run/checkpoint.bin"
+	elif [ -n "${INIT_FROM:-}" ]; then
+		cmd="$cmd --init-from $INIT_FROM"
 	fi
 	echo "$cmd"
 	$cmd
