@@ -26,6 +26,7 @@
 #endif
 
 #include "amg.h"
+#include "test_support.h"
 #include "unit.h"
 
 struct csr {
@@ -39,16 +40,6 @@ static double now_s(void)
 	struct timespec t;
 	clock_gettime(CLOCK_MONOTONIC, &t);
 	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-/* splitmix64: a fixed, portable random sequence in [0, 1) */
-static double uniform(uint64_t *s)
-{
-	uint64_t z = (*s += 0x9e3779b97f4a7c15u);
-	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-	z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-	z ^= z >> 31;
-	return (double)(z >> 11) * 0x1.0p-53;
 }
 
 static double weight(double r, double re)
@@ -79,8 +70,8 @@ static int build_lattice(int nx, int ny, double re, int n_dir, uint64_t seed, st
 		return 0;
 	}
 	for (size_t p = 0; p < np; p++) {
-		px[p] = (double)(p % (size_t)nx) + 0.1 * (2.0 * uniform(&seed) - 1.0);
-		py[p] = (double)(p / (size_t)nx) + 0.1 * (2.0 * uniform(&seed) - 1.0);
+		px[p] = (double)(p % (size_t)nx) + 0.1 * (2.0 * test_uniform01(&seed) - 1.0);
+		py[p] = (double)(p / (size_t)nx) + 0.1 * (2.0 * test_uniform01(&seed) - 1.0);
 	}
 	size_t k = 0;
 	for (int iy = 0; iy < ny; iy++)
@@ -296,7 +287,7 @@ static void remove_mean(size_t n, double *x)
 static void make_rhs(size_t n, uint64_t seed, double *b)
 {
 	for (size_t i = 0; i < n; i++)
-		b[i] = sin(0.01 * (double)i) + 0.5 * (2.0 * uniform(&seed) - 1.0);
+		b[i] = sin(0.01 * (double)i) + 0.5 * (2.0 * test_uniform01(&seed) - 1.0);
 }
 
 /* ---- the checks ---- */
@@ -400,7 +391,7 @@ static void check_symmetry(double re, int n_dir)
 	double worst = 0.0, min_xmx = HUGE_VAL;
 	for (int t = 0; t < 3; t++) {
 		for (size_t i = 0; i < n; i++)
-			x[i] = 2.0 * uniform(&seed) - 1.0, y[i] = 2.0 * uniform(&seed) - 1.0;
+			x[i] = 2.0 * test_uniform01(&seed) - 1.0, y[i] = 2.0 * test_uniform01(&seed) - 1.0;
 		amg_apply(p.m, x, mx);
 		amg_apply(p.m, y, my);
 		double xmy = dot(n, x, my), ymx = dot(n, y, mx);

@@ -28,19 +28,11 @@
 
 #include "neighbours.h"
 #include "particles.h"
+#include "test_support.h"
 #include "unit.h"
 
 #define N 3000
 #define MAX_PER 128
-
-static double uniform01(uint64_t *state)
-{
-	uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
-	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-	z ^= z >> 31;
-	return (double)(z >> 11) * 0x1.0p-53;
-}
 
 static int cmp_u32(const void *a, const void *b)
 {
@@ -82,17 +74,17 @@ static void fill(struct particles *p, const struct box *b, size_t n, uint64_t se
 {
 	p->count = 0;
 	for (size_t i = 0; i < n; i++) {
-		double x = b->x0 + b->lx * uniform01(&seed);
-		double y = b->y0 + b->ly * uniform01(&seed);
-		enum mps_type t = uniform01(&seed) < 0.1 ? MPS_GHOST : MPS_FLUID;
+		double x = b->x0 + b->lx * test_uniform01(&seed);
+		double y = b->y0 + b->ly * test_uniform01(&seed);
+		enum mps_type t = test_uniform01(&seed) < 0.1 ? MPS_GHOST : MPS_FLUID;
 		if (i % 500 == 1)
 			x = b->x0; /* on the lower face */
 		if (i % 500 == 2)
 			y = nextafter(b->y0 + b->ly, b->y0); /* just below the upper face */
 		if (!b->periodic_x && i % 300 == 3)
-			x = b->x0 - 0.03 * uniform01(&seed); /* escaped to the left */
+			x = b->x0 - 0.03 * test_uniform01(&seed); /* escaped to the left */
 		if (!b->periodic_y && i % 300 == 4)
-			y = b->y0 + b->ly + 0.03 * uniform01(&seed); /* escaped upwards */
+			y = b->y0 + b->ly + 0.03 * test_uniform01(&seed); /* escaped upwards */
 		size_t idx;
 		if (particles_add(p, x, y, t, MPS_WALL_NONE, &idx) != MPS_OK)
 			abort();
@@ -137,9 +129,9 @@ static void check_queries(const struct neighbours *nb, const struct particles *p
 	const struct box *b = &nb->box;
 	size_t bad = 0, bad_cap = 0;
 	for (int q = 0; q < 500; q++) {
-		double x = b->x0 + b->lx * uniform01(&seed);
-		double y = b->y0 + b->ly * uniform01(&seed);
-		double radius = nb->cutoff * (q % 5 == 0 ? 1.0 : uniform01(&seed));
+		double x = b->x0 + b->lx * test_uniform01(&seed);
+		double y = b->y0 + b->ly * test_uniform01(&seed);
+		double radius = nb->cutoff * (q % 5 == 0 ? 1.0 : test_uniform01(&seed));
 		size_t nw = brute(b, p, x, y, radius, SIZE_MAX, want);
 		size_t ng = neighbours_query(nb, p, x, y, radius, got, N);
 		bad += !same_set(got, ng, want, nw);

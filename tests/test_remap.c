@@ -23,16 +23,8 @@
 #include "neighbours.h"
 #include "particles.h"
 #include "remap.h"
+#include "test_support.h"
 #include "unit.h"
-
-static double uniform01(uint64_t *state)
-{
-	uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
-	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-	z ^= z >> 31;
-	return (double)(z >> 11) * 0x1.0p-53;
-}
 
 static double fu(double x, double y) { return 0.3 + 2.0 * x - 1.5 * y; }
 static double fv(double x, double y) { return -0.2 + 0.5 * x + 3.0 * y; }
@@ -68,8 +60,8 @@ static void check_linear(void)
 	uint64_t seed = 42;
 	for (int j = 0; j <= 60; j++)
 		for (int i = 0; i <= 100; i++)
-			add(src, i * h + 0.3 * h * (2 * uniform01(&seed) - 1),
-			    j * h + 0.3 * h * (2 * uniform01(&seed) - 1), j < 3 ? MPS_WALL1 : MPS_FLUID);
+			add(src, i * h + 0.3 * h * (2 * test_uniform01(&seed) - 1),
+			    j * h + 0.3 * h * (2 * test_uniform01(&seed) - 1), j < 3 ? MPS_WALL1 : MPS_FLUID);
 	struct neighbours *nb = grid(src, 3.3 * h);
 	for (int j = 8; j < 150; j++)
 		for (int i = 0; i <= 250; i++)

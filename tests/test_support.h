@@ -1,11 +1,22 @@
-/* test_support.h - build a resolved configuration from "section.key=value" strings, for the
- * tests that drive the solver library directly. */
+/* test_support.h - for the tests that drive the solver library directly: a resolved
+ * configuration from "section.key=value" strings, and a fixed random sequence. */
 #ifndef MPS_TEST_SUPPORT_H
 #define MPS_TEST_SUPPORT_H
 
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include "config.h"
+
+/* splitmix64: a fixed, portable random sequence in [0, 1) */
+static inline double test_uniform01(uint64_t *state)
+{
+	uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
+	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+	z ^= z >> 31;
+	return (double)(z >> 11) * 0x1.0p-53;
+}
 
 /* Defaults, then each assignment of the NULL-terminated list; aborts on a bad assignment
  * (a defect of the test itself). */

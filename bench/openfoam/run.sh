@@ -9,6 +9,8 @@
 #   OUTDIR default $MPSFLOW_BENCH_DIR/openfoam-reRE-nCELLS_PER_D-tEND_TIME_D_U
 #          ($MPSFLOW_BENCH_DIR: bench/lib.sh, default ~/.cache/mpsflow-bench); replaced if
 #          make-case.sh wrote it before. Logs: OUTDIR/log.{blockMesh,checkMesh,pimpleFoam}.
+# RESULTS=DIR (environment, optional): also keep the JSON line as DIR/run.json and the force
+#   coefficients as DIR/coefficient.dat.gz (results/openfoam/reRE-nN: bench/speed_accuracy.py).
 # Needs Debian's openfoam package (bash scripts/setup.sh openfoam). Progress goes to stderr.
 # How long: Re = 200, 5 cells per D (7661 cells): 10 D/U in 170 steps, 5 s of pimpleFoam;
 # 100 D/U in 51 s (AMD EPYC, 2 cores, load 3). The cost grows about as CELLS_PER_D^3 (cells x
@@ -18,7 +20,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 # shellcheck source=../lib.sh
 . "$here/../lib.sh"
 
-[ $# -ge 3 ] && [ $# -le 4 ] || { sed -n '8,12p' "$0" >&2; exit 2; }
+[ $# -ge 3 ] && [ $# -le 4 ] || { sed -n '8,14p' "$0" >&2; exit 2; }
 re=$1 n=$2 t_end_d_u=$3
 out=${4:-$BENCH_DIR/openfoam-re$re-n$n-t$t_end_d_u}
 max_co=${MAX_CO:-0.5}
@@ -56,6 +58,12 @@ coeffs=$out/postProcessing/forceCoeffs/0/coefficient.dat
 [ -s "$coeffs" ] || { echo "run.sh: no $coeffs" >&2; exit 1; }
 u=$(sed -n 's/^u=\([^ ]*\) d=\([^ ]*\) .*/\1/p' "$out/.mpsflow-openfoam-case")
 d=$(sed -n 's/^u=\([^ ]*\) d=\([^ ]*\) .*/\2/p' "$out/.mpsflow-openfoam-case")
-/usr/bin/python3 "$here/coeffs.py" "$coeffs" --re "$re" --cells-per-d "$n" --cells "$cells" \
+json=$(/usr/bin/python3 "$here/coeffs.py" "$coeffs" --re "$re" --cells-per-d "$n" --cells "$cells" \
 	--end-time-d-u "$t_end_d_u" --wall-s "$wall" --u "$u" --d "$d" --max-co "$max_co" \
-	--machine "$mach"
+	--machine "$mach")
+echo "$json"
+if [ -n "${RESULTS:-}" ]; then
+	mkdir -p "$RESULTS"
+	echo "$json" >"$RESULTS/run.json"
+	gzip -9 -n -c "$coeffs" >"$RESULTS/coefficient.dat.gz"
+fi
