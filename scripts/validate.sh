@@ -12,7 +12,9 @@
 #   The paper's square cylinder (cases/square-re<RE>-d10.ini at D/dx = D_OVER_DX) at CFL 0.2,
 #   without particle snapshots, to T_END_D_U (time means from half of it); resumes from its
 #   checkpoint (FRESH=1 starts over). Then `mpsflow summarize`, and the small results into
-#   results/square-re<RE>/d<NN>/: summary.json, forces.csv.gz (every step), lift_spectrum.csv
+#   results/square-re<RE>/d<NN>/: config.ini (the resolved case), summary.json,
+#   forces.csv.gz (every step; scripts/resummarize.py recomputes the statistics from them),
+#   lift_spectrum.csv
 #   (shedding runs),
 #   centreline.csv, surface_pressure.csv. Cost at D/dx = 10: about 5-13 s per D/U on one
 #   core of the 2-core machine; D/dx = 15 about 2.5 times that (docs/validation.md).
@@ -83,7 +85,7 @@ square)
 	$cmd
 	$bin summarize "$run"
 	mkdir -p "$res"
-	for f in summary.json lift_spectrum.csv centreline.csv surface_pressure.csv; do
+	for f in config.ini summary.json lift_spectrum.csv centreline.csv surface_pressure.csv; do
 		[ -f "$run/$f" ] && cp "$run/$f" "$res/"   # no spectrum for a steady run
 	done
 	gzip -9 -n -c "$run/forces.csv" > "$res/forces.csv.gz"

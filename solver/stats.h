@@ -41,7 +41,10 @@ void force_series_free(struct force_series *s);
  * prewarped at the cut-off, in state-variable form), run forward then backward (|H|^2:
  * 8th-order roll-off, no phase shift), with odd reflection of min(n - 1, ceil(4/(f_cut dt)))
  * samples at each end and steady-state initial conditions, as SciPy's
- * sosfiltfilt(padtype='odd') but with a longer pad. f_cut and dt in reciprocal units;
+ * sosfiltfilt(padtype='odd') but with a longer pad, and reflected about the end value of the
+ * least-squares parabola through the last (first) ceil(1/(f_cut dt)) samples instead of about
+ * the last (first) sample, so that the end sample's noise is not mirrored into the pad.
+ * f_cut and dt in reciprocal units;
  * requires 0 < f_cut dt < 0.5 (else MPS_ERR_INPUT). x and y may be the same array. */
 enum mps_status stats_lowpass(const double *x, size_t n, double dt, double f_cut,
 			      double *y) MPS_MUST_CHECK;

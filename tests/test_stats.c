@@ -11,6 +11,10 @@
  *    Amplitudes are taken over the middle half, 25/f_c from the ends: the odd reflection's
  *    curvature error, ~(f/f_c)^2 of the amplitude (100 at 10 f_c), decays there as
  *    exp(-0.38 2 pi f_c t) and would otherwise swamp a -160 dB stop band;
+ *  - the low-pass's ends: a line passes to 1e-6, ends included; end samples spiked by 10
+ *    sigma in a noisy record move the output's first and last 1/f_c by less than 0.3 (the
+ *    pad is reflected about a parabola fitted over 1/f_c, not about the end sample, which
+ *    would move them by about 3);
  *  - the Strouhal number of a pure sine, St = 0.15, dt = 0.005 D/U, 200 D/U: by up-crossings
  *    to 1e-9 relative (the linear interpolation of a sine at its zero errs by less than
  *    (omega dt)^2 dt/24 = 5e-9 D/U per crossing, < 1e-10 of the 187 D/U span); by Welch to
@@ -134,6 +138,33 @@ static void test_lowpass(void)
 	printf("zero phase: peaks move by %.2g D/U; DC at f_c dt = 5e-5: max |y - c| = %.2g\n",
 	       shift, e);
 	CHECK(stats_lowpass(x, n, dt, 100.0, y) == MPS_ERR_INPUT, "cut-off at Nyquist refused");
+
+	/* Ends. A straight line passes, ends included (the pad continues it; what is left is the
+	 * start-up lag of each pass, initialised for a constant: slope x group delay ~0.012
+	 * decayed over the 4/f_c pad by exp(-0.38 2 pi 4) = 7e-5, ~1e-6). Noise with
+	 * a spike of 10 sigma in each end sample: the output over the first and last 1/f_c stays
+	 * within 0.3 of the mean (filtered noise ~0.03, the spike's own share ~0.05, the fitted
+	 * anchor's error ~0.05); reflected about the end sample (SciPy's padtype='odd') the pad
+	 * would be offset by twice the spike and the ends by about 3. */
+	for (size_t i = 0; i < n; i++)
+		x[i] = 1.2 + 0.03 * (double)i * dt;
+	CHECK(stats_lowpass(x, n, dt, fc, y) == MPS_OK, "lowpass");
+	e = 0.0;
+	for (size_t i = 0; i < n; i++)
+		e = fmax(e, fabs(y[i] - x[i]));
+	CHECK(e < 1e-6, "a line passes, ends included: max |y - x| = %.3g", e);
+	const double e_line = e;
+	for (size_t i = 0; i < n; i++)
+		x[i] = 0.7 + 0.3 * gaussian();
+	x[0] -= 3.0, x[n - 1] += 3.0;
+	CHECK(stats_lowpass(x, n, dt, fc, y) == MPS_OK, "lowpass");
+	const size_t edge = (size_t)ceil(1.0 / (fc * dt));
+	e = 0.0;
+	for (size_t i = 0; i < edge; i++)
+		e = fmax(e, fmax(fabs(y[i] - 0.7), fabs(y[n - 1 - i] - 0.7)));
+	CHECK(e < 0.3, "spiked ends: max |y - mean| over the end 1/f_c = %.3g (want < 0.3)", e);
+	printf("ends: a line to %.2g; noise with spiked end samples within %.3f of the mean\n",
+	       e_line, e);
 	free(x);
 	free(y);
 }
