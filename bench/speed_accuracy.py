@@ -10,7 +10,12 @@ Inputs
             rows with the same D/dx and another time step are a time-step pair.
   OpenFOAM: RESULTS/openfoam/re<RE>-n<N>/run.json (bench/openfoam/run.sh's JSON line).
 Quantities: Cd (cd_mean), St (st_zero_crossing; OpenFOAM's st) for shedding runs, L/D
-(recirculation_length_over_d) for steady ones.
+(recirculation_length_over_d) for steady ones. For a steady case the runs have different
+lengths and Cd still drifts by about 5e-4 per D/U at 30-80 D/U, more than the resolution
+changes it; so there Cd is re-averaged from each force series over one common window, the
+last 20 D/U that every run of that Re covers, with its statistical error (the standard error
+of its 5 D/U block means). Differences between resolutions within twice their combined
+error are not extrapolated: the finest value is the reference, the error its own.
 
 Extrapolation, per code and quantity, over the three finest spacings h1 < h2 < h3 at the
 code's reference time step (CFL 0.2 for mpsflow, the smallest dt for a given D/dx being a
@@ -19,11 +24,14 @@ time-step variant), for f(h) = f0 + C h^p (generalised Richardson, unequal ratio
 solved for the observed order p by bisection on [0.05, 8]; then C and f0. When the ratio
 has no root there (oscillating or stalled differences) p and f0 are reported as not
 available and the reason is printed; with two spacings nothing is extrapolated.
-Error of a run = (f - f0) / f0 against the extrapolated value of the SAME code; the chart
-also prints the other code's f0, so the two converged answers can be compared.
+Error of a run = (f - f0) / f0 against one reference per quantity: mpsflow's f0 (the
+resolution study of this issue), or pimpleFoam's where mpsflow has none; each code's own f0
+is printed too, so the two converged answers can be compared.
 Cost: wall seconds per D/U of the run as recorded (mpsflow summary wall_s over the D/U of
 its last piece, on `threads` threads; OpenFOAM s_per_d_u, serial), on the machine the runs
-were made on (docs/validation.md gives its load at the time).
+were made on, with the binary (column `binary`: mpsflow's commit, OpenFOAM's version and the
+machine's load) of the time: runs of different sessions differ in code and load, so read the
+cost axis to a factor of about 2 (docs/benchmarks.md).
 """
 import argparse
 import csv
@@ -49,7 +57,7 @@ def mpsflow_rows(root, re_):
             "s_per_d_u": s["wall_s"] / span if span > 0 else float("nan"),
             "cd": s.get("cd_mean"), "st": s.get("st_zero_crossing"),
             "ld": s.get("recirculation_length_over_d"),
-            "source": os.path.dirname(path)})
+            "binary": s.get("commit", ""), "source": os.path.dirname(path)})
     return rows
 
 
@@ -61,8 +69,44 @@ def openfoam_rows(root, re_):
             "code": "pimpleFoam", "re": re_, "resolution": int(s["cells_per_d"]),
             "dt_over_d_u": s["dt_over_d_u"], "threads": 1, "s_per_d_u": s["s_per_d_u"],
             "cd": s.get("cd_mean"), "st": s.get("st") if re_ >= 100 else None, "ld": None,
+            "binary": f"OpenFOAM {s.get('openfoam', '')}, {s.get('machine', '')}",
             "source": os.path.dirname(path)})
     return rows
+
+
+def series(path, code):
+    """(t in s, cd) of a force series: mpsflow forces.csv.gz or OpenFOAM coefficient.dat.gz."""
+    import gzip
+    import numpy as np
+    if code == "mpsflow":
+        with gzip.open(os.path.join(path, "forces.csv.gz"), "rt") as f:
+            names = f.readline().strip().split(",")
+            a = np.loadtxt(f, delimiter=",")
+        return a[:, names.index("time_s")], a[:, names.index("cd")]
+    a = np.loadtxt(gzip.open(os.path.join(path, "coefficient.dat.gz"), "rt"), comments="#")
+    return a[:, 0], a[:, 1]
+
+
+def window_mean(t, x, t0, t1, block=5.0):
+    """Time mean over [t0, t1] and the standard error of its block means."""
+    import numpy as np
+    m = (t >= t0) & (t <= t1)
+    nb = int(round((t1 - t0) / block))
+    means = [x[m & (t >= t0 + k * block) & (t < t0 + (k + 1) * block)].mean() for k in range(nb)]
+    return float(np.trapz(x[m], t[m]) / (t[m][-1] - t[m][0])), float(np.std(means, ddof=1) / math.sqrt(nb))
+
+
+def common_window_cd(rows, re_, d_over_u):
+    """Cd of every steady run over the last 20 D/U all of them cover (in place)."""
+    ends = []
+    for r in rows:
+        t, _ = series(r["source"], r["code"])
+        ends.append(t[-1] / d_over_u)
+    t1 = math.floor(min(ends) + 1e-6) if ends else 0
+    for r in rows:
+        t, cd = series(r["source"], r["code"])
+        r["cd"], r["cd_err"] = window_mean(t / d_over_u, cd, t1 - 20, t1)
+        r["window"] = f"{t1 - 20}-{t1}"
 
 
 def reference_rows(rows):
@@ -98,10 +142,28 @@ def richardson(hs, fs):
 
 
 def study(rows, q):
+    """(f0, p, note): the extrapolated value and order; where there is none, the finest
+    value with p None and the note saying why."""
     ref = [r for r in reference_rows(rows) if r[q] is not None]
+    if not ref:
+        return None, None, "no runs"
+    f0, p, note = extrapolate(ref, q)
+    if f0 is None:
+        return ref[-1][q], None, f"not extrapolated ({note}): the finest value"
+    return f0, p, note
+
+
+def extrapolate(ref, q):
     if len(ref) < 3:
-        return None, None, f"{len(ref)} resolution(s): nothing extrapolated"
+        return None, None, f"{len(ref)} resolution(s)"
     fine = ref[-3:][::-1]  # finest first
+    err = [r.get(q + "_err") for r in fine]
+    if all(e is not None for e in err):
+        within = [abs(fine[k + 1][q] - fine[k][q]) <= 2 * math.hypot(err[k], err[k + 1])
+                  for k in range(2)]
+        if all(within):
+            return None, None, (f"differences within twice their statistical error "
+                                f"({2 * math.hypot(err[0], err[1]):.2g})")
     return richardson([1.0 / r["resolution"] for r in fine], [r[q] for r in fine])
 
 
@@ -117,35 +179,50 @@ def main():
     for re_ in a.re:
         codes = {"mpsflow": mpsflow_rows(a.results, re_),
                  "pimpleFoam": openfoam_rows(a.results, re_)}
-        qs = ["cd", "ld"] if re_ < 50 else ["cd", "st"]
+        steady = re_ < 50
+        qs = ["cd", "ld"] if steady else ["cd", "st"]
+        if steady:
+            common_window_cd(codes["mpsflow"] + codes["pimpleFoam"], re_, 0.01 / (re_ * 1e-6))
         for q in qs:
-            f0s = {}
+            f0s, notes = {}, {}
             for code, rows in codes.items():
                 if not any(r[q] is not None for r in rows):
                     continue
                 f0, p, note = study(rows, q)
-                f0s[code] = f0
+                f0s[code] = (f0, p)
                 ref = reference_rows(rows)
-                ids = {id(r) for r in ref}
                 line = ", ".join(f"{r['resolution']}: {r[q]:.4f}" for r in ref if r[q] is not None)
-                print(f"Re {re_} {QUANTITIES[q]:4s} {code:10s} {line}; "
-                      + (f"extrapolated {f0:.4f}, observed order {p:.2f}" if f0 is not None
-                         else f"not extrapolated: {note}"))
+                where = f" (over {ref[0]['window']} D/U)" if q == "cd" and "window" in ref[0] else ""
+                if f0 is not None and p is not None:
+                    verdict = f"extrapolated {f0:.4f}, observed order {p:.2f}"
+                else:
+                    verdict = f"reference {f0:.4f}, {note}"
+                print(f"Re {re_} {QUANTITIES[q]:4s} {code:10s} {line}{where}; {verdict}")
+            against = next((c for c in ("mpsflow", "pimpleFoam") if c in f0s), None)
+            f_ref = f0s[against][0] if against else None
+            how = "" if against is None else ("extrapolated" if f0s[against][1] else "finest")
+            for code, rows in codes.items():
+                ids = {id(r) for r in reference_rows(rows)}
                 for r in rows:
                     if r[q] is None:
                         continue
-                    err = (r[q] - f0) / f0 if f0 is not None else None
+                    err = (r[q] - f_ref) / f_ref if f_ref is not None else None
+                    f0, p = f0s.get(code, (None, None))
                     table.append({"re": re_, "quantity": QUANTITIES[q], "code": code,
                                   "resolution": r["resolution"],
                                   "dt_over_d_u": f"{r['dt_over_d_u']:.5g}",
+                                  "time_step": "reference" if id(r) in ids else "smaller",
                                   "threads": r["threads"], "s_per_d_u": f"{r['s_per_d_u']:.4g}",
                                   "value": f"{r[q]:.5g}",
-                                  "extrapolated": "" if f0 is None else f"{f0:.5g}",
-                                  "observed_order": "" if p is None else f"{p:.3g}",
+                                  "stat_error": f"{r[q + '_err']:.2g}" if r.get(q + "_err") else "",
+                                  "window_d_u": r.get("window", "") if q == "cd" else "",
+                                  "own_extrapolated": "" if p is None else f"{f0:.5g}",
+                                  "own_observed_order": "" if p is None else f"{p:.3g}",
+                                  "reference": "" if f_ref is None else f"{f_ref:.5g}",
+                                  "reference_from": f"{against} {how}" if against else "",
                                   "rel_error": "" if err is None else f"{err:.4g}",
-                                  "time_step": "reference" if id(r) in ids else "smaller",
-                                  "source": r["source"]})
-            panels.append((re_, q, f0s))
+                                  "binary": r["binary"], "source": r["source"]})
+            panels.append((re_, q, f"{against}, {how}" if against else None, f_ref))
 
     os.makedirs(os.path.dirname(a.csv) or ".", exist_ok=True)
     with open(a.csv, "w", newline="") as f:
@@ -159,7 +236,7 @@ def main():
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.8), squeeze=False)
     marker = {"mpsflow": "o", "pimpleFoam": "s"}
-    for ax, (re_, q, f0s) in zip(axes[0], panels):
+    for ax, (re_, q, against, f_ref) in zip(axes[0], panels):
         rows = [r for r in table if r["re"] == re_ and r["quantity"] == QUANTITIES[q]
                 and r["rel_error"] != ""]
         for code in ("mpsflow", "pimpleFoam"):
@@ -167,19 +244,19 @@ def main():
             if not mine:
                 continue
             x = [float(r["s_per_d_u"]) for r in mine]
-            y = [max(abs(float(r["rel_error"])) * 100, 1e-3) for r in mine]
-            ax.loglog(x, y, marker[code], label=f"{code} (extrapolated {f0s[code]:.4g})")
+            y = [float(r["rel_error"]) * 100 for r in mine]
+            e = [float(r["stat_error"]) / f_ref * 100 if r["stat_error"] else 0 for r in mine]
+            ax.errorbar(x, y, yerr=e, fmt=marker[code], capsize=2, label=code)
             for r, xi, yi in zip(mine, x, y):
                 tag = "" if r["time_step"] == "reference" else f", dt {r['dt_over_d_u']}"
                 ax.annotate(f"{r['resolution']}{tag}", (xi, yi), textcoords="offset points",
                             xytext=(4, 3), fontsize=7)
-        missing = [c for c, v in f0s.items() if v is None]
-        title = f"Re = {re_}: {QUANTITIES[q]}"
-        if missing:
-            title += "\n(not extrapolated: " + ", ".join(missing) + ")"
-        ax.set_title(title, fontsize=9)
-        ax.set_xlabel("wall time per D/U (s)")
-        ax.set_ylabel("|error| vs own extrapolation (%)")
+        ax.set_xscale("log")
+        ax.axhline(0, color="k", lw=0.5)
+        ref_text = f"{f_ref:.4g} ({against})" if f_ref is not None else "none"
+        ax.set_title(f"Re = {re_}: {QUANTITIES[q]}, reference {ref_text}", fontsize=9)
+        ax.set_xlabel("wall time per D/U (s), one core")
+        ax.set_ylabel("error against the reference (%)")
         ax.grid(True, which="both", alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
