@@ -6,8 +6,9 @@ usage: bench/speed_accuracy.py [--results DIR] [--csv FILE] [--png FILE] [--re R
        defaults: results, docs/speed-accuracy.csv, docs/speed-accuracy.png, Re 40 and 200
 
 Inputs
-  mpsflow:  RESULTS/square-re<RE>/d<NN>/summary.json (scripts/validate.sh), one per run;
-            rows with the same D/dx and another time step are a time-step pair.
+  mpsflow:  RESULTS/square-re<RE>/d<NN>/summary.json (scripts/validate.sh), one per run,
+            and d<NN>-cfl<X>/ (the same D/dx at another time step: a time-step pair);
+            other variants (d10-outlet30d, ...) are left out.
   OpenFOAM: RESULTS/openfoam/re<RE>-n<N>/run.json (bench/openfoam/run.sh's JSON line).
 Quantities: Cd (cd_mean), St (st_zero_crossing; OpenFOAM's st) for shedding runs, L/D
 (recirculation_length_over_d) for steady ones. For a steady case the runs have different
@@ -39,6 +40,7 @@ import glob
 import json
 import math
 import os
+import re
 import sys
 
 QUANTITIES = {"cd": "Cd", "st": "St", "ld": "L/D"}
@@ -47,6 +49,10 @@ QUANTITIES = {"cd": "Cd", "st": "St", "ld": "L/D"}
 def mpsflow_rows(root, re_):
     rows = []
     for path in sorted(glob.glob(os.path.join(root, f"square-re{re_}", "d*", "summary.json"))):
+        # the study's runs and their time-step twins (dNN, dNN-cflX); other variants of the
+        # case (a longer outlet, ...) are not points of the resolution study
+        if not re.fullmatch(r"d\d+(-cfl[0-9.]+)?", os.path.basename(os.path.dirname(path))):
+            continue
         s = json.load(open(path))
         steps = s.get("steps_this_run") or 0
         dtu = s.get("dt_over_d_u") or 0

@@ -20,15 +20,16 @@ rows = []
 for path in sorted(glob.glob(os.path.join(root, "square-re*", "d*", "summary.json"))):
     s = json.load(open(path))
     re_ = int(s.get("re") or 0)
-    rows.append((re_, int(s.get("d_over_dx") or 0), s))
-rows.sort(key=lambda r: (r[0], r[1]))
+    rows.append((re_, int(s.get("d_over_dx") or 0), os.path.basename(os.path.dirname(path)), s))
+rows.sort(key=lambda r: (r[0], r[1], r[2]))
 print("| Re | D/dx | dt (D/U) | run (D/U) | regime | window (D/U) | periods | Cd | Cd halves "
       "| Cd pressure / viscous | Cl rms raw / filtered | St zero-crossing / Welch | L/D "
       "| Cp A / B / C / D | wall time (h) | paper Cd / St / L/D |")
 print("|" + "---|" * 16)
-for re_, d, s in rows:
+for re_, d, name, s in rows:
     p = paper.get(re_, ("-", "-", "-"))
-    print(f"| {re_} | {d} | {num(s.get('dt_over_d_u'), '.3g')} | {num(s.get('t_end_over_d_u'), '.4g')} "
+    label = str(d) if name == f"d{d}" else f"{d} ({name[len(str(d)) + 2:]})"
+    print(f"| {re_} | {label} | {num(s.get('dt_over_d_u'), '.3g')} | {num(s.get('t_end_over_d_u'), '.4g')} "
           f"| {s.get('regime', '-')} | {num(s.get('avg_start_over_d_u'), '.4g')}-{num(s.get('avg_end_over_d_u'), '.4g')} "
           f"| {s.get('n_periods', '-')} | {num(s.get('cd_mean'), '.4f')} "
           f"| {num(s.get('cd_first_half'), '.4f')} / {num(s.get('cd_second_half'), '.4f')} "
