@@ -63,6 +63,7 @@ def mpsflow_rows(root, re_):
             "s_per_d_u": s["wall_s"] / span if span > 0 else float("nan"),
             "cd": s.get("cd_mean"), "st": s.get("st_zero_crossing"),
             "ld": s.get("recirculation_length_over_d"),
+            "d_over_u": s["t_end_s"] / s["t_end_over_d_u"],
             "binary": s.get("commit", ""), "source": os.path.dirname(path)})
     return rows
 
@@ -75,22 +76,24 @@ def openfoam_rows(root, re_):
             "code": "pimpleFoam", "re": re_, "resolution": int(s["cells_per_d"]),
             "dt_over_d_u": s["dt_over_d_u"], "threads": 1, "s_per_d_u": s["s_per_d_u"],
             "cd": s.get("cd_mean"), "st": s.get("st") if re_ >= 100 else None, "ld": None,
+            "end_d_u": s["end_time_d_u"],
             "binary": f"OpenFOAM {s.get('openfoam', '')}, {s.get('machine', '')}",
             "source": os.path.dirname(path)})
     return rows
 
 
-def series(path, code):
-    """(t in s, cd) of a force series: mpsflow forces.csv.gz or OpenFOAM coefficient.dat.gz."""
+def series(r):
+    """(t in D/U, cd) of a run's force series: mpsflow forces.csv.gz (D/U from its summary) or
+    OpenFOAM coefficient.dat.gz (D/U from the end time its run.json states)."""
     import gzip
     import numpy as np
-    if code == "mpsflow":
-        with gzip.open(os.path.join(path, "forces.csv.gz"), "rt") as f:
+    if r["code"] == "mpsflow":
+        with gzip.open(os.path.join(r["source"], "forces.csv.gz"), "rt") as f:
             names = f.readline().strip().split(",")
             a = np.loadtxt(f, delimiter=",")
-        return a[:, names.index("time_s")], a[:, names.index("cd")]
-    a = np.loadtxt(gzip.open(os.path.join(path, "coefficient.dat.gz"), "rt"), comments="#")
-    return a[:, 0], a[:, 1]
+        return a[:, names.index("time_s")] / r["d_over_u"], a[:, names.index("cd")]
+    a = np.loadtxt(gzip.open(os.path.join(r["source"], "coefficient.dat.gz"), "rt"), comments="#")
+    return a[:, 0] / (a[-1, 0] / r["end_d_u"]), a[:, 1]
 
 
 def window_mean(t, x, t0, t1, block=5.0):
@@ -102,16 +105,12 @@ def window_mean(t, x, t0, t1, block=5.0):
     return float(np.trapz(x[m], t[m]) / (t[m][-1] - t[m][0])), float(np.std(means, ddof=1) / math.sqrt(nb))
 
 
-def common_window_cd(rows, re_, d_over_u):
+def common_window_cd(rows):
     """Cd of every steady run over the last 20 D/U all of them cover (in place)."""
-    ends = []
-    for r in rows:
-        t, _ = series(r["source"], r["code"])
-        ends.append(t[-1] / d_over_u)
-    t1 = math.floor(min(ends) + 1e-6) if ends else 0
-    for r in rows:
-        t, cd = series(r["source"], r["code"])
-        r["cd"], r["cd_err"] = window_mean(t / d_over_u, cd, t1 - 20, t1)
+    data = [series(r) for r in rows]
+    t1 = math.floor(min(t[-1] for t, _ in data) + 1e-6) if data else 0
+    for r, (t, cd) in zip(rows, data):
+        r["cd"], r["cd_err"] = window_mean(t, cd, t1 - 20, t1)
         r["window"] = f"{t1 - 20}-{t1}"
 
 
@@ -188,7 +187,7 @@ def main():
         steady = re_ < 50
         qs = ["cd", "ld"] if steady else ["cd", "st"]
         if steady:
-            common_window_cd(codes["mpsflow"] + codes["pimpleFoam"], re_, 0.01 / (re_ * 1e-6))
+            common_window_cd(codes["mpsflow"] + codes["pimpleFoam"])
         for q in qs:
             f0s, notes = {}, {}
             for code, rows in codes.items():
