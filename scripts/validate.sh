@@ -14,14 +14,15 @@
 #   checkpoint (FRESH=1 starts over). Then `mpsflow summarize`, and the small results into
 #   results/square-re<RE>/d<NN>/: config.ini (the resolved case), summary.json,
 #   forces.csv.gz (every step; scripts/resummarize.py recomputes the statistics from them),
-#   lift_spectrum.csv
-#   (shedding runs),
-#   centreline.csv, surface_pressure.csv. Cost at D/dx = 10: about 5-13 s per D/U on one
-#   core of the 2-core machine; D/dx = 15 about 2.5 times that (docs/validation.md).
+#   lift_spectrum.csv (shedding runs), centreline.csv, surface_pressure.csv. Cost at
+#   D/dx = 10: about 5-13 s per D/U on one core of the 2-core machine; D/dx = 15 about 2.5
+#   times that, 25 about 15-20 times (docs/validation.md).
 #   INIT_FROM=CHECKPOINT starts a new run from another resolution's developed state
 #   (mpsflow run --init-from); MEANS_START=T (D/U) starts its time means at T instead.
 #   Checkpoints every 5 D/U. A long run that goes on while the tree is rebuilt should run a
 #   copy of the binary: MPSFLOW=/tmp/mpsflow scripts/validate.sh ... (default build/solver/mpsflow).
+#   Do not edit this script while a run of it goes on: bash reads it as it runs, and the
+#   steps after the run would be read from shifted offsets (it happened in session 4).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-channel}
