@@ -16,7 +16,7 @@
 #   forces.csv.gz (every step; scripts/resummarize.py recomputes the statistics from them),
 #   lift_spectrum.csv (shedding runs), centreline.csv, surface_pressure.csv. Cost at
 #   D/dx = 10: about 5-13 s per D/U on one core of the 2-core machine; D/dx = 15 about 2.5
-#   times that, 25 about 15-20 times (docs/validation.md).
+#   times that, 25 about 10-20 times (docs/validation.md).
 #   INIT_FROM=CHECKPOINT starts a new run from another resolution's developed state
 #   (mpsflow run --init-from); MEANS_START=T (D/U) starts its time means at T instead.
 #   Checkpoints every 5 D/U. A long run that goes on while the tree is rebuilt should run a
