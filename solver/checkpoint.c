@@ -99,6 +99,22 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 	return io_commit_file(tmp, path);
 }
 
+/* Magic, fingerprint and state, hashed into *h; a message naming path on failure. */
+static int read_header(FILE *f, uint64_t *h, const char *path, struct fingerprint *fp,
+		       struct state *st, FILE *err)
+{
+	char magic[16];
+	if (!get(f, h, magic, sizeof magic) || memcmp(magic, MAGIC, sizeof magic) != 0) {
+		fprintf(err, "%s: not an mpsflow checkpoint (bad magic)\n", path);
+		return 0;
+	}
+	if (!get(f, h, fp, sizeof *fp) || !get(f, h, st, sizeof *st)) {
+		fprintf(err, "%s: truncated checkpoint\n", path);
+		return 0;
+	}
+	return 1;
+}
+
 enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_steps,
 				size_t *n_snap, void *extra, size_t extra_len, FILE *err)
 {
@@ -108,19 +124,12 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 		return MPS_ERR_INPUT;
 	}
 	uint64_t h = 1469598103934665603ull;
-	char magic[16];
 	struct fingerprint fp, mine;
 	struct state st;
 	enum mps_status rc = MPS_ERR_INPUT;
 	int64_t *snaps = NULL;
-	if (!get(f, &h, magic, sizeof magic) || memcmp(magic, MAGIC, sizeof magic) != 0) {
-		fprintf(err, "%s: not an mpsflow checkpoint (bad magic)\n", path);
+	if (!read_header(f, &h, path, &fp, &st, err))
 		goto done;
-	}
-	if (!get(f, &h, &fp, sizeof fp) || !get(f, &h, &st, sizeof st)) {
-		fprintf(err, "%s: truncated checkpoint\n", path);
-		goto done;
-	}
 	fingerprint_of(s, &mine);
 	if (memcmp(&fp, &mine, sizeof fp) != 0) {
 		fprintf(err, "%s: checkpoint does not match the case: it was written for D/dx = %g, "
@@ -195,20 +204,18 @@ enum mps_status checkpoint_peek(const char *path, double *d_over_dx, double *dt,
 		return MPS_ERR_INPUT;
 	}
 	uint64_t h = 0;
-	char magic[16];
 	struct fingerprint fp;
 	struct state st;
 	enum mps_status rc = MPS_ERR_INPUT;
-	if (!get(f, &h, magic, sizeof magic) || memcmp(magic, MAGIC, sizeof magic) != 0)
-		fprintf(err, "%s: not an mpsflow checkpoint (bad magic)\n", path);
-	else if (!get(f, &h, &fp, sizeof fp) || !get(f, &h, &st, sizeof st))
-		fprintf(err, "%s: truncated checkpoint\n", path);
-	else if (!(fp.d_over_dx >= 2) || !(fp.dt > 0) || st.step < 0)
-		fprintf(err, "%s: corrupt checkpoint (D/dx %g, dt %g s, step %lld)\n", path,
-			fp.d_over_dx, fp.dt, (long long)st.step);
-	else
-		*d_over_dx = fp.d_over_dx, *dt = fp.dt, *time = (double)st.step * fp.dt,
-		rc = MPS_OK;
+	if (read_header(f, &h, path, &fp, &st, err)) {
+		if (!(fp.d_over_dx >= 2) || !(fp.dt > 0) || st.step < 0) {
+			fprintf(err, "%s: corrupt checkpoint (D/dx %g, dt %g s, step %lld)\n", path,
+				fp.d_over_dx, fp.dt, (long long)st.step);
+		} else {
+			*d_over_dx = fp.d_over_dx, *dt = fp.dt, *time = (double)st.step * fp.dt;
+			rc = MPS_OK;
+		}
+	}
 	fclose(f);
 	return rc;
 }

@@ -7,13 +7,15 @@
 #include "checkpoint.h"
 #include "kernel.h"
 
-void remap_fields(const struct particles *src, const struct neighbours *nb, double radius,
-		  struct particles *dst, struct remap_counts *counts)
+enum mps_status remap_fields(const struct particles *src, const struct neighbours *nb,
+			     double radius, struct particles *dst, struct remap_counts *counts)
 {
 	struct remap_counts n = {0};
 	const size_t cap = nb->max_per * 4;
 	uint32_t *buf = malloc(cap * sizeof *buf);
-	for (size_t i = 0; buf && i < dst->count; i++) {
+	if (!buf)
+		return MPS_ERR_SYSTEM;
+	for (size_t i = 0; i < dst->count; i++) {
 		if (dst->type[i] != MPS_FLUID)
 			continue;
 		const double x = dst->x[i], y = dst->y[i];
@@ -79,11 +81,10 @@ void remap_fields(const struct particles *src, const struct neighbours *nb, doub
 			n.empty++;
 		}
 	}
-	if (!buf) /* no memory for the query buffer: say so through the counts */
-		n.empty = particles_count_type(dst, MPS_FLUID);
 	free(buf);
 	if (counts)
 		*counts = n;
+	return MPS_OK;
 }
 
 enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct remap_counts *counts,
@@ -114,7 +115,8 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 		fprintf(err, "%s: too many neighbours round particle %lld of the checkpoint\n", path,
 			(long long)src->p->id[worst]);
 	if (rc == MPS_OK) {
-		remap_fields(src->p, src->nb, 2.1 * src->geo.dx, s->p, counts);
+		if ((rc = remap_fields(src->p, src->nb, 2.1 * src->geo.dx, s->p, counts)) != MPS_OK)
+			fprintf(err, "%s: no memory for the remap\n", path);
 		s->step = lround(t / s->dt);
 	}
 	sim_destroy(&src);

@@ -30,9 +30,10 @@ struct remap_counts {
 };
 
 /* u, v, p of dst's fluid particles from src's fluid particles; nb must have been built on
- * src (neighbours_build), radius <= its cut-off. Other dst particles are left as they are. */
-void remap_fields(const struct particles *src, const struct neighbours *nb, double radius,
-		  struct particles *dst, struct remap_counts *counts);
+ * src (neighbours_build), radius <= its cut-off. Other dst particles are left as they are.
+ * MPS_ERR_SYSTEM (nothing written) when the query buffer cannot be allocated. */
+enum mps_status remap_fields(const struct particles *src, const struct neighbours *nb,
+			     double radius, struct particles *dst, struct remap_counts *counts);
 
 /* Replace s's state (fresh from sim_create) by the checkpoint's flow: s->step becomes the
  * step of s->dt nearest the checkpoint's time, fluid u, v, P are remapped (radius 2.1 source
