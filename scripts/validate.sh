@@ -21,6 +21,9 @@
 #   (mpsflow run --init-from); MEANS_START=T (D/U) starts its time means at T instead.
 #   Checkpoints every 5 D/U. A long run that goes on while the tree is rebuilt should run a
 #   copy of the binary: MPSFLOW=/tmp/mpsflow scripts/validate.sh ... (default build/solver/mpsflow).
+#   A variant of the case: SET="key=value ..." adds those --set options and SUFFIX=-name
+#   names its folders (runs/validation/square-re<RE>-d<NN><SUFFIX>, results/square-re<RE>/
+#   d<NN><SUFFIX>): SUFFIX=-half_out SET=geometry.body_surface=half_out ... (needs SUFFIX).
 #   Do not edit this script while a run of it goes on: bash reads it as it runs, and the
 #   steps after the run would be read from shifted offsets (it happened in session 4).
 set -euo pipefail
@@ -65,18 +68,25 @@ PY
 	;;
 square)
 	[ $# -eq 3 ] || { echo "usage: scripts/validate.sh square RE D_OVER_DX T_END_D_U" >&2; exit 2; }
-	re=$1 d=$2 tend=$3
-	run=runs/validation/square-re$re-d$d
-	res=results/square-re$re/d$d
+	re=$1 d=$2 tend=$3 suffix=${SUFFIX:-}
+	if [ -n "${SET:-}" ] && [ -z "$suffix" ]; then
+		echo "scripts/validate.sh: SET=\"$SET\" needs SUFFIX=-name for its folders" >&2
+		exit 2
+	fi
+	run=runs/validation/square-re$re-d$d$suffix
+	res=results/square-re$re/d$d$suffix
 	case_file=cases/square-re$re-d10.ini
 	# t_end in s from D/U of the case (D and U from check's resolved case)
 	du=$(build/solver/mpsflow check "$case_file" | awk '$1=="d"{d=$3} $1=="u"{u=$3} END{print d/u}')
 	t_end=$(awk -v a="$tend" -v b="$du" 'BEGIN{printf "%.10g", a*b}')
 	ckpt=$(awk -v b="$du" 'BEGIN{printf "%.10g", 5*b}')   # a checkpoint every 5 D/U
-	cmd="$bin run $case_file --set geometry.d_over_dx=$d --set case.name=square-re$re-d$d --set time.cfl=0.2 --set time.t_end=$t_end --set output.snapshot_interval=0 --set output.checkpoint_interval=$ckpt --out $run --quiet"
+	cmd="$bin run $case_file --set geometry.d_over_dx=$d --set case.name=square-re$re-d$d$suffix --set time.cfl=0.2 --set time.t_end=$t_end --set output.snapshot_interval=0 --set output.checkpoint_interval=$ckpt --out $run --quiet"
 	if [ -n "${MEANS_START:-}" ]; then
 		cmd="$cmd --set means.start=$(awk -v a="$MEANS_START" -v b="$du" 'BEGIN{printf "%.10g", a*b}')"
 	fi
+	for kv in ${SET:-}; do
+		cmd="$cmd --set $kv"
+	done
 	if [ -f "$run/checkpoint.bin" ] && [ "${FRESH:-0}" != 1 ]; then
 		cmd="$cmd --restart $run/checkpoint.bin"
 	elif [ -n "${INIT_FROM:-}" ]; then

@@ -68,7 +68,7 @@ static size_t lay_out(struct sim *s, const struct layout *l, struct particles *p
 		else                                                                       \
 			(*nwd)++;                                                          \
 	} while (0)
-	const double half = 0.5 * c->d, eps = 1e-6 * dx;
+	const double half = s->geo.body_half, gap = s->geo.body_gap, eps = 1e-6 * dx;
 	const int body = c->body == MPS_BODY_SQUARE;
 	for (long i = l->c0; i <= l->c1; i++)
 		for (long j = l->r0; j <= l->r1; j++) {
@@ -78,17 +78,26 @@ static size_t lay_out(struct sim *s, const struct layout *l, struct particles *p
 				ADD(x, y, MPS_FLUID, MPS_WALL_NONE, 0.0, 0.0, 0.0);
 				continue;
 			}
-			/* the square: W1 on its faces, WD inside. The normal points into the body
+			/* the square: W1 on the ring, WD inside. The normal points into the body
 			 * from its nearest face (the side-wall convention: from fluid into wall),
-			 * depth = distance behind that face (ties: the x face); W1 corners take
-			 * none (the normal is used by the divergence, Step 4). */
+			 * depth = distance behind that face, gap + distance behind the ring (ties:
+			 * the x face). A W1 corner on the faces (w1) takes no normal (the normal is
+			 * used by the divergence, Step 4); one dx/2 inside both faces (half_out)
+			 * takes the diagonal, depth gap sqrt 2, so that its mirror image (the
+			 * no-slip velocity) is its reflection through the body's corner. */
 			enum mps_type t = (ax < eps || ay < eps) ? MPS_WALL1 : MPS_DUMMY;
 			int xface = ax <= ay + eps;
 			double sx = x > c->centre_x ? -1.0 : 1.0, sy = y > c->centre_y ? -1.0 : 1.0;
 			double nx = xface ? sx : 0.0, ny = xface ? 0.0 : sy;
-			if (ax < eps && ay < eps) /* a W1 corner has no normal */
+			double depth = gap + (t == MPS_WALL1 ? 0.0 : xface ? ax : ay);
+			if (ax < eps && ay < eps) {
 				nx = ny = 0.0;
-			ADD(x, y, t, MPS_WALL_BODY, nx, ny, xface ? fmax(ax, 0.0) : fmax(ay, 0.0));
+				if (gap > 0.0) {
+					nx = sx * sqrt(0.5), ny = sy * sqrt(0.5);
+					depth = gap * sqrt(2.0);
+				}
+			}
+			ADD(x, y, t, MPS_WALL_BODY, nx, ny, depth);
 		}
 	if (l->inflow)
 		for (int q = 0; q < layers; q++)
@@ -117,12 +126,16 @@ enum mps_status boundary_build(struct sim *s, FILE *err)
 	struct geometry *g = &s->geo;
 	const double dx = config_dx(c);
 	const long nd = lround(c->d_over_dx);
-	const double o = (nd % 2) ? 0.5 : 0.0;
+	/* the body's faces (w1) or its W1 ring (half_out, dx/2 inside them) on lattice lines */
+	const int half_out = c->body == MPS_BODY_SQUARE && c->body_surface == MPS_SURFACE_HALF_OUT;
+	const double o = ((nd % 2) != half_out) ? 0.5 : 0.0;
 	const long margin = (long)ceil(s->re_max / dx);
 	const int layers = c->wall_layers;
 	struct box box = {0};
 	struct layout l = {0};
 	g->dx = dx, g->offset = o;
+	g->body_gap = half_out ? 0.5 * dx : 0.0;
+	g->body_half = 0.5 * c->d - g->body_gap;
 	l.walls_y = c->y_boundary != MPS_Y_PERIODIC;
 	l.inflow = c->x_boundary == MPS_X_INFLOW_OUTFLOW;
 	if (l.inflow && !l.walls_y) {
@@ -227,13 +240,17 @@ void boundary_wall_velocities(struct sim *s)
 	const struct particles *p = s->p;
 	const int mirror = s->cfg.noslip == MPS_NOSLIP_MIRROR;
 	const int noslip_side = s->cfg.y_boundary == MPS_Y_NOSLIP;
+	const double on_line = 1e-6 * s->geo.dx;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		s->uw[i] = s->vw[i] = 0.0;
 		int noslip = (p->wall[i] == MPS_WALL_SIDE && noslip_side) || p->wall[i] == MPS_WALL_BODY;
-		if (p->type[i] != MPS_DUMMY || !noslip || !mirror)
+		if (p->type[i] == MPS_FLUID || p->type[i] == MPS_GHOST || !noslip || !mirror ||
+		    p->depth[i] <= on_line)
 			continue;
-		/* the odd extension across the wall line: u_k = -u~(mirror image of k) */
+		/* the odd extension across the wall line: u_k = -u~(mirror image of k); on the
+		 * line itself (depth 0: side-wall W1, body W1 under body_surface = w1; older
+		 * checkpoints hold round-off there) u_k = 0 */
 		double mx = p->x[i] - 2.0 * p->depth[i] * p->nx[i];
 		double my = p->y[i] - 2.0 * p->depth[i] * p->ny[i];
 		uint32_t buf[256];
@@ -328,7 +345,7 @@ enum mps_status boundary_update(struct sim *s, double U)
 	const int inflow = s->cfg.x_boundary == MPS_X_INFLOW_OUTFLOW;
 	const int walls_y = !b->periodic_y;
 	const int body = s->cfg.body == MPS_BODY_SQUARE;
-	const double half = 0.5 * s->cfg.d;
+	const double half = s->geo.body_half; /* entering the body: crossing its W1 ring */
 	size_t escapes = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID)

@@ -66,7 +66,9 @@ static const char *const initial_words[] = { "rest", "uniform", "taylor_green", 
 static const char *const noslip_words[] = { "mirror", "zero", NULL };
 static const char *const outlet_words[] = { "frozen", "full", NULL };
 static const char *const divergence_words[] = { "plain", "corrected", NULL };
+static const char *const gradient_words[] = { "minimum", "corrected", "corrected_minimum", NULL };
 static const char *const body_words[] = { "none", "square", NULL };
+static const char *const surface_words[] = { "w1", "half_out", NULL };
 static const char *const ppe_words[] = { "cg_jacobi", "cg_ic0", "cholmod", "cg_amg", NULL };
 static const char *const on_error_words[] = { "continue", "stop", NULL };
 _Static_assert(MPS_X_PERIODIC == 1 && MPS_Y_PERIODIC == 2 && MPS_INIT_TAYLOR_GREEN == 2 &&
@@ -79,6 +81,10 @@ _Static_assert(sizeof(enum mps_xbc) == sizeof(int) && sizeof(enum mps_ybc) == si
 		       sizeof(enum mps_ppe_solver) == sizeof(int),
 	       "word keys are stored through an int");
 _Static_assert(MPS_BODY_SQUARE == 1 && sizeof(enum mps_body) == sizeof(int), "body words");
+_Static_assert(MPS_GRAD_CORRECTED_MINIMUM == 2 && sizeof(enum mps_gradient) == sizeof(int),
+	       "gradient words");
+_Static_assert(MPS_SURFACE_HALF_OUT == 1 && sizeof(enum mps_body_surface) == sizeof(int),
+	       "body_surface words");
 _Static_assert(MPS_CATALYST_STOP == 1 && sizeof(enum mps_catalyst_error) == sizeof(int),
 	       "on_error words");
 
@@ -113,6 +119,10 @@ static const struct key keys[] = {
 	KEY("geometry", "body", K_WORD, body, "-", "none",
 	    "immersed body: none, or a no-slip square of side d centred at (centre_x, centre_y)",
 	    .words = body_words),
+	KEY("geometry", "body_surface", K_WORD, body_surface, "-", "w1",
+	    "where the body's no-slip faces lie: through the W1 centres (W1 ring of side D), or "
+	    "half a spacing outside them (ring of side D - dx, first fluid dx/2 from the face)",
+	    .words = surface_words),
 
 	KEY("flow", "u", K_REAL, u, "m/s", "0.0004", "inflow and reference velocity U", GE(0),
 	    .note = "0 needs time.dt > 0"),
@@ -185,6 +195,10 @@ static const struct key keys[] = {
 	KEY("mps", "divergence", K_WORD, divergence, "-", "plain",
 	    "divergence operator: plain (paper eq. 7) or corrected (corrective matrix, exact for "
 	    "linear fields)", .words = divergence_words),
+	KEY("mps", "gradient", K_WORD, gradient, "-", "minimum",
+	    "pressure gradient: minimum-pressure form (paper eq. 8), corrected (corrective matrix "
+	    "on P_j - P_i, exact for linear fields), or the corrective matrix on the minimum form",
+	    .words = gradient_words),
 	KEY("mps", "shift_coefficient", K_REAL, shift_coefficient, "-", "0",
 	    "particle shifting A: dr = -A dx U dt grad C over fluid and walls; 0 = off", CC(0, 20)),
 	KEY("mps", "shift_max_over_dx", K_REAL, shift_max_over_dx, "-", "0.1",
@@ -249,7 +263,6 @@ static const struct key pipeline_keys[] = {
 #define NPKEYS (sizeof pipeline_keys / sizeof pipeline_keys[0])
 #define NKEYS (sizeof keys / sizeof keys[0])
 _Static_assert(NKEYS == MPS_CONFIG_NKEYS, "MPS_CONFIG_NKEYS counts the table");
-_Static_assert(NKEYS <= MPS_CONFIG_MAX_KEYS, "origin[] holds every key");
 _Static_assert(NKEYS <= MPS_CONFIG_MAX_KEYS, "struct config's origin[] holds every key");
 
 /* ---- text helpers ---- */

@@ -27,11 +27,13 @@ enum mps_ppe_solver {
 };
 enum mps_outlet_velocity { MPS_OUTLET_FROZEN = 0, MPS_OUTLET_FULL = 1 };
 enum mps_divergence { MPS_DIV_PLAIN = 0, MPS_DIV_CORRECTED = 1 };
+enum mps_gradient { MPS_GRAD_MINIMUM = 0, MPS_GRAD_CORRECTED = 1, MPS_GRAD_CORRECTED_MINIMUM = 2 };
 enum mps_noslip { MPS_NOSLIP_MIRROR = 0, MPS_NOSLIP_ZERO = 1 };
 enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
+enum mps_body_surface { MPS_SURFACE_W1 = 0, MPS_SURFACE_HALF_OUT = 1 };
 enum mps_catalyst_error { MPS_CATALYST_CONTINUE = 0, MPS_CATALYST_STOP = 1 };
 
-#define MPS_CONFIG_NKEYS 62    /* keys in the table (config.c checks it) */
+#define MPS_CONFIG_NKEYS 64    /* keys in the table (config.c checks it) */
 #define MPS_CONFIG_MAX_PIPELINES 8 /* [catalyst.NAME] sections and --catalyst scripts */
 
 /* One in-situ pipeline: a [catalyst.NAME] section, or a --catalyst SCRIPT option (NAME =
@@ -46,7 +48,7 @@ struct config_pipeline {
 	int line;                  /* the section header's line; 0 = --catalyst; < 0 --set:N */
 	int origin_script, origin_interval; /* as origin[] of struct config */
 };
-#define MPS_CONFIG_MAX_KEYS 64 /* capacity of struct config's origin[] (above the table size) */
+#define MPS_CONFIG_MAX_KEYS 80 /* capacity of struct config's origin[] (above the table size) */
 
 struct config {
 	/* [case] */
@@ -63,6 +65,8 @@ struct config {
 	enum mps_ybc y_boundary;   /* slip_wall | noslip_wall | periodic, default slip_wall */
 	int wall_layers;           /* W1 + WD layers, default 3, range 2..6 */
 	enum mps_body body;        /* none | square (side d, centred at centre_x, centre_y) */
+	enum mps_body_surface body_surface; /* w1: the faces through the W1 centres (default);
+				    * half_out: dx/2 outside them (W1 ring of side D - dx) */
 
 	/* [flow] */
 	double u;                  /* m/s, inflow / reference velocity U, default 0.0004 */
@@ -102,6 +106,7 @@ struct config {
 	enum mps_outlet_velocity outlet_velocity; /* frozen | full, default frozen */
 	int wall_divergence;       /* bool: div u* term in W1 rows, default true */
 	enum mps_divergence divergence; /* plain | corrected, default plain */
+	enum mps_gradient gradient; /* minimum | corrected | corrected_minimum, default minimum */
 	double shift_coefficient;  /* Fickian shifting A: D = A dx U dt; 0 = off */
 	double shift_max_over_dx;  /* cap of one step's shift / dx, default 0.1 */
 

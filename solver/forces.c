@@ -12,7 +12,10 @@ void forces_compute(const struct sim *s, struct forces *f)
 {
 	const struct particles *p = s->p;
 	const struct config *c = &s->cfg;
-	const double half = 0.5 * c->d, dx = s->geo.dx, tol = 1e-6 * dx;
+	const double half = s->geo.body_half, dx = s->geo.dx, tol = 1e-6 * dx;
+	/* a corner's share of each face: dx/2 with the faces through the W1 centres; dx with
+	 * them dx/2 outside (each of a face's D/dx W1 particles then stands for dx of it) */
+	const double ds_corner = s->geo.body_gap > 0.0 ? dx : 0.5 * dx;
 	double fxp = 0.0, fyp = 0.0, fxv = 0.0, fyv = 0.0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_FLUID) {
@@ -23,7 +26,7 @@ void forces_compute(const struct sim *s, struct forces *f)
 			continue;
 		double rx = p->x[i] - c->centre_x, ry = p->y[i] - c->centre_y;
 		int onx = fabs(fabs(rx) - half) < tol, ony = fabs(fabs(ry) - half) < tol;
-		double ds = (onx && ony) ? 0.5 * dx : dx;
+		double ds = (onx && ony) ? ds_corner : dx;
 		if (onx)
 			fxp -= p->p[i] * (rx > 0 ? 1.0 : -1.0) * ds;
 		if (ony)

@@ -311,8 +311,8 @@ enum mps_status means_create(const struct sim *s, struct means **out)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_WALL1 || p->wall[i] != MPS_WALL_BODY)
 			continue;
-		classify(p->x[i], p->y[i], c->centre_x, c->centre_y, c->d, eps, &keys[k].face,
-			 &keys[k].arc);
+		classify(p->x[i], p->y[i], c->centre_x, c->centre_y, 2.0 * s->geo.body_half, eps,
+			 &keys[k].face, &keys[k].arc);
 		keys[k].id = p->id[i], keys[k].slot = i;
 		k++;
 	}

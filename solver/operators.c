@@ -79,7 +79,8 @@ void op_divergence(const struct particles *p, const struct neighbours *nb, doubl
 }
 
 void op_gradient(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		 struct op_sel s, const double *f, int minimum, double *gx, double *gy)
+		 struct op_sel s, const double *f, int minimum, int corrected, double *gx,
+		 double *gy)
 {
 	const double c = 2.0 / n0;
 	FOR_SELECTED(p, s)
@@ -97,7 +98,7 @@ void op_gradient(const struct particles *p, const struct neighbours *nb, double 
 					fhat = f[j];
 			}
 		}
-		double sx = 0.0, sy = 0.0;
+		double sx = 0.0, sy = 0.0, mxx = 0.0, mxy = 0.0, myy = 0.0;
 		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
 			uint32_t j = li[k];
 			if (!(MPS_MASK(p->type[j]) & s.over))
@@ -108,12 +109,26 @@ void op_gradient(const struct particles *p, const struct neighbours *nb, double 
 			double r = sqrt(r2);
 			if (r >= re || r2 <= 0.0)
 				continue;
-			double w = (f[j] - fhat) / r2 * kernel_w(r, re);
+			double kw = kernel_w(r, re), w = (f[j] - fhat) / r2 * kw;
 			sx += w * dx;
 			sy += w * dy;
+			if (corrected) {
+				double wr = kw / r2;
+				mxx += wr * dx * dx, mxy += wr * dx * dy, myy += wr * dy * dy;
+			}
 		}
-		gx[i] = c * sx;
-		gy[i] = c * sy;
+		/* corrected: (c M)^-1 c S = M^-1 S, exact for a linear f when fhat = f_i; the
+		 * plain sum where the stencil is too one-sided (det of c M below 1/4, as in
+		 * op_divergence) */
+		double det = c * c * (mxx * myy - mxy * mxy);
+		if (corrected && det > 0.25) {
+			double inv = c * c / det; /* 1 / det M */
+			gx[i] = inv * (myy * sx - mxy * sy);
+			gy[i] = inv * (mxx * sy - mxy * sx);
+		} else {
+			gx[i] = c * sx;
+			gy[i] = c * sy;
+		}
 	}
 }
 

@@ -38,9 +38,12 @@ void op_number_density(const struct particles *p, const struct neighbours *nb, d
  * any stencil that M_i can invert), and body-wall pairs count whole. */
 void op_divergence(const struct particles *p, const struct neighbours *nb, double re, double n0,
 		   struct op_sel s, int corrected, const double *u, const double *v, double *div);
-/* minimum != 0: the minimum-pressure form. */
+/* minimum != 0: the minimum-pressure form, (f_j - fhat_i) with fhat_i the stencil's minimum;
+ * corrected != 0: the corrective matrix M_i^-1 applied to the sum (design note 6.2), exact for
+ * a linear f without the minimum (with it, M_i^-1 of the minimum form). */
 void op_gradient(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		 struct op_sel s, const double *f, int minimum, double *gx, double *gy);
+		 struct op_sel s, const double *f, int minimum, int corrected, double *gx,
+		 double *gy);
 void op_laplacian(const struct particles *p, const struct neighbours *nb, double re, double n0,
 		  double lambda, struct op_sel s, const double *f, double *lap);
 

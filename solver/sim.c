@@ -544,10 +544,13 @@ enum mps_status sim_step(struct sim *s)
 	d->t_assemble = st.assemble_s, d->t_solve = st.solve_s;
 	t0 = now_s();
 
-	/* Steps 8-10: dummy pressures, minimum-pressure gradient, correction */
+	/* Steps 8-10: dummy pressures, pressure gradient (minimum-pressure form by default),
+	 * correction */
 	boundary_dummy_pressure(s);
 	op_gradient(p, s->nb, s->re_g, s->n0_g,
-		    (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, p->p, 1, s->gx, s->gy);
+		    (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, p->p,
+		    s->cfg.gradient != MPS_GRAD_CORRECTED, s->cfg.gradient != MPS_GRAD_MINIMUM,
+		    s->gx, s->gy);
 	correct(s);
 	shift(s);
 	t1 = now_s(), d->t_correct = t1 - t0, t0 = t1;

@@ -21,6 +21,9 @@
 struct geometry {
 	double dx;                 /* m, particle spacing l0 */
 	double offset;             /* lattice offset o (0 or 1/2) */
+	double body_half;          /* m, half the side of the body's W1 ring: D/2 - body_gap */
+	double body_gap;           /* m, how far the body's faces lie outside its W1 centres:
+				      0 (geometry.body_surface = w1) or dx/2 (half_out) */
 	double x_min, x_max;       /* m, fluid x extent: first fluid column / outlet x_exit
 				      (periodic: the period's ends) */
 	double y_wall_lo, y_wall_hi; /* m, W1 rows of the side walls (periodic: period ends) */

@@ -218,6 +218,7 @@ static const char good_case[] =
 	"y_boundary = noslip_wall\n"
 	"wall_layers = 4\n"
 	"body = square\n"
+	"body_surface = half_out\n"
 	"[flow]\n"
 	"u = 0.001\n"
 	"nu = 1.5e-6\n"
@@ -254,6 +255,7 @@ static const char good_case[] =
 	"outlet_velocity = full\n"
 	"wall_divergence = no\n"
 	"divergence = corrected\n"
+	"gradient = corrected_minimum\n"
 	"shift_coefficient = 2.5\n"
 	"shift_max_over_dx = 0.2\n"
 	"[solver]\n"
@@ -308,7 +310,9 @@ static void test_good_case(void)
 		      same(c.body_force_x, -2.5e-4) && same(c.ramp_time, 0),
 	      "flow reals");
 	CHECK(c.initial == MPS_INIT_TAYLOR_GREEN && c.noslip == MPS_NOSLIP_ZERO, "flow words");
-	CHECK(c.body == MPS_BODY_SQUARE && close_to(c.re, 0.001 * 0.05 / 1.5e-6), "body, derived re");
+	CHECK(c.body == MPS_BODY_SQUARE && c.body_surface == MPS_SURFACE_HALF_OUT &&
+		      close_to(c.re, 0.001 * 0.05 / 1.5e-6),
+	      "body, body_surface, derived re");
 	CHECK(same(c.kick_time, 7.5) && same(c.kick_velocity_over_u, 0.1), "shedding");
 	CHECK(same(c.means_start, 40) && same(c.means_dx, 0.01) && same(c.means_x_min, 0.1) &&
 		      same(c.means_x_max, 0.9) && same(c.means_y_min, 0.05) &&
@@ -322,7 +326,8 @@ static void test_good_case(void)
 		      same(c.outlet_band_over_dx, 5) && same(c.p_out, -12.5),
 	      "mps reals");
 	CHECK(c.outlet_velocity == MPS_OUTLET_FULL && c.wall_divergence == 0, "mps word, bool");
-	CHECK(c.divergence == MPS_DIV_CORRECTED && same(c.shift_coefficient, 2.5) &&
+	CHECK(c.divergence == MPS_DIV_CORRECTED && c.gradient == MPS_GRAD_CORRECTED_MINIMUM &&
+		      same(c.shift_coefficient, 2.5) &&
 		      same(c.shift_max_over_dx, 0.2),
 	      "mps divergence and shifting");
 	CHECK(c.ppe_solver == MPS_PPE_CHOLMOD && same(c.ppe_tol, 1e-10) && c.ppe_max_iter == 200 &&

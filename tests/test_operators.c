@@ -129,11 +129,11 @@ static struct errors measure(const struct particles *p, const struct neighbours 
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.n = fmax(e.n, fabs(out[k] - n0) / n0);
-	op_gradient(p, nb, re, n0, all, f, 0, gx, gy);
+	op_gradient(p, nb, re, n0, all, f, 0, 0, gx, gy);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.grad = fmax(e.grad, hypot(gx[k] - fb, gy[k] - fc) / gnorm);
-	op_gradient(p, nb, re, n0, all, f, 1, gx, gy);
+	op_gradient(p, nb, re, n0, all, f, 1, 0, gx, gy);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.grad_min = fmax(e.grad_min, hypot(gx[k] - fb, gy[k] - fc) / gnorm);
@@ -252,8 +252,8 @@ static void check_oracle(struct particles *p)
 	struct neighbours *nb = make_neighbours(p);
 	fill_fields(p, f, u, v, q);
 	op_number_density(p, nb, re, all, n);
-	op_gradient(p, nb, re, n0, all, f, 0, gx, gy);
-	op_gradient(p, nb, re, n0, all, f, 1, gmx, gmy);
+	op_gradient(p, nb, re, n0, all, f, 0, 0, gx, gy);
+	op_gradient(p, nb, re, n0, all, f, 1, 0, gmx, gmy);
 	op_divergence(p, nb, re, n0, all, 0, u, v, div);
 	op_laplacian(p, nb, re, n0, lambda, all, q, lap);
 	double e[5] = {0, 0, 0, 0, 0};
@@ -339,7 +339,9 @@ static void check_masks(struct particles *p)
 	neighbours_destroy(&nb);
 }
 
-/* The corrected divergence (corrective matrix, design note 6.2) is exact for a linear field
+/* The corrected divergence and gradient (corrective matrix, design note 6.2) are exact for a
+ * linear field (the gradient without the minimum: with it, checked against a brute-force
+ * M^-1 S of the minimum form, 1e-12). The corrected divergence is exact for a linear field
  * on any stencil it can invert: on the +/-0.1 l0 and +/-0.3 l0 perturbed lattices, at every
  * interior particle, and (at 0.1 l0) at edge particles whose stencil is one-sided (a half
  * neighbourhood: the moment matrix is still invertible there; at 0.3 l0 some of them fall
@@ -349,6 +351,7 @@ static void check_masks(struct particles *p)
 static void check_corrected(struct particles *p)
 {
 	static double f[NP], u[NP], v[NP], q[NP], div[NP], plain[NP];
+	static double gx[NP], gy[NP], gpx[NP], gpy[NP], gmx[NP], gmy[NP];
 	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
 	const double re = 2.1 * l0, amps[2] = {0.1, 0.3};
 	double n0, lambda;
@@ -380,6 +383,45 @@ static void check_corrected(struct particles *p)
 			      amps[a], eedge);
 		CHECK(ep > 1e-3, "plain divergence, +/-%.1f l0: error %.3g should be visible",
 		      amps[a], ep);
+
+		/* the corrected gradient: exact for the linear f at every interior particle; the
+		 * corrective matrix on the minimum form against a brute-force M^-1 S */
+		op_gradient(p, nb, re, n0, all, f, 0, 1, gx, gy);
+		op_gradient(p, nb, re, n0, all, f, 0, 0, gpx, gpy);
+		op_gradient(p, nb, re, n0, all, f, 1, 1, gmx, gmy);
+		const double gnorm = hypot(fb, fc);
+		double eg = 0.0, egp = 0.0, egm = 0.0;
+		for (size_t i = 0; i < p->count; i++) {
+			int col = (int)(i % SIDE), row = (int)(i / SIDE);
+			if (!(col >= margin_of(re) && col < SIDE - margin_of(re) &&
+			      row >= margin_of(re) && row < SIDE - margin_of(re)))
+				continue;
+			eg = fmax(eg, hypot(gx[i] - fb, gy[i] - fc) / gnorm);
+			egp = fmax(egp, hypot(gpx[i] - fb, gpy[i] - fc) / gnorm);
+			double fhat = f[i], sx = 0, sy = 0, mxx = 0, mxy = 0, myy = 0;
+			for (size_t j = 0; j < p->count; j++)
+				if (j != i && hypot(p->x[j] - p->x[i], p->y[j] - p->y[i]) < re)
+					fhat = fmin(fhat, f[j]);
+			for (size_t j = 0; j < p->count; j++) {
+				double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i];
+				double r = hypot(dx, dy);
+				if (j == i || r >= re)
+					continue;
+				double w = kernel_w(r, re) / (r * r);
+				sx += w * (f[j] - fhat) * dx, sy += w * (f[j] - fhat) * dy;
+				mxx += w * dx * dx, mxy += w * dx * dy, myy += w * dy * dy;
+			}
+			double det = mxx * myy - mxy * mxy;
+			double wx = (myy * sx - mxy * sy) / det, wy = (mxx * sy - mxy * sx) / det;
+			egm = fmax(egm, hypot(gmx[i] - wx, gmy[i] - wy) / hypot(wx, wy));
+		}
+		printf("corrected gradient, perturbed +/-%.1f l0: interior %.1e (plain %.1e); "
+		       "corrected minimum form against brute force %.1e\n", amps[a], eg, egp, egm);
+		CHECK(eg < 1e-10, "corrected gradient, +/-%.1f l0: interior error %.3g", amps[a], eg);
+		CHECK(egp > 1e-3, "plain gradient, +/-%.1f l0: error %.3g should be visible", amps[a],
+		      egp);
+		CHECK(egm < 1e-12, "corrected minimum gradient, +/-%.1f l0: %.3g from brute force",
+		      amps[a], egm);
 		neighbours_destroy(&nb);
 	}
 }
