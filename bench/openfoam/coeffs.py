@@ -3,6 +3,7 @@
 
 usage: /usr/bin/python3 bench/openfoam/coeffs.py COEFFICIENT_DAT --re RE --cells-per-d N
            --cells C --end-time-d-u T --wall-s W --u U --d D [--max-co CO] [--machine TEXT]
+           [--forces FORCE_DAT]
 Reads postProcessing/forceCoeffs/0/coefficient.dat (v1912: '#'-comment header, the last
 '# Time ...' line naming the tab-separated columns; one row per time step) and prints one
 JSON line. Takes a fraction of a second.
@@ -13,7 +14,10 @@ The statistics follow mpsflow's rule (solver/stats.c, docs/statistics.md) where 
   - st: up-crossings of Cl about its window mean, armed only after Cl went below the mean by
     0.2 rms (hysteresis), interpolated linearly; St = (number of periods) / (last - first
     crossing); null with fewer than two crossings (no shedding in the window);
-  - dt_over_d_u: mean step, last time / number of rows (forceCoeffs writes every step).
+  - dt_over_d_u: mean step, last time / number of rows (forceCoeffs writes every step);
+  - cd_pressure_mean, cd_viscous_mean (with --forces: postProcessing/forces/0/force.dat, v1912
+    rows 'TIME (total) (pressure) (viscous)'): the x force's two parts over the same window,
+    / (0.5 rho U^2 Aref) with rho = rhoInf = 1 and Aref from the coefficient file's header.
 numpy only (Debian's python3-numpy).
 """
 import argparse
@@ -27,12 +31,15 @@ import numpy as np
 def read_coefficients(path):
     names = None
     rows = []
+    header = {}
     with open(path) as f:
         for line in f:
             if line.startswith('#'):
                 words = line[1:].split()
                 if words and words[0] == 'Time':
                     names = words
+                elif len(words) == 3 and words[1] == ':':
+                    header[words[0]] = words[2]
                 continue
             if line.strip():
                 rows.append([float(w) for w in line.split()])
@@ -43,7 +50,21 @@ def read_coefficients(path):
     for need in ('Time', 'Cd', 'Cl'):
         if need not in cols:
             raise SystemExit(f'coeffs.py: {path}: no column {need} (columns: {" ".join(names)})')
-    return cols['Time'], cols['Cd'], cols['Cl']
+    return cols['Time'], cols['Cd'], cols['Cl'], header
+
+
+def read_forces(path):
+    """Time and the x components of the pressure and viscous force from force.dat."""
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.startswith('#') or not line.strip():
+                continue
+            rows.append([float(w) for w in line.replace('(', ' ').replace(')', ' ').split()])
+    data = np.array(rows)
+    if data.ndim != 2 or data.shape[1] < 10:
+        raise SystemExit(f'coeffs.py: {path}: want rows TIME (3 total) (3 pressure) (3 viscous)')
+    return data[:, 0], data[:, 4], data[:, 7]
 
 
 def window_mean(t, y, a, b):
@@ -79,9 +100,10 @@ def main():
     ap.add_argument('--d', type=float, required=True, help='body side, m')
     ap.add_argument('--max-co', type=float)
     ap.add_argument('--machine')
+    ap.add_argument('--forces', help='postProcessing/forces/0/force.dat of the same run')
     args = ap.parse_args()
 
-    t, cd, cl = read_coefficients(args.file)
+    t, cd, cl, header = read_coefficients(args.file)
     t = t * args.u / args.d  # D/U
     t_last = float(t[-1])
     a, b = 0.5 * t_last, t_last
@@ -92,6 +114,12 @@ def main():
     tc = upcrossings(t[w], cl[w], cl_mean, 0.2 * cl_rms)
     periods = len(tc) - 1
     st = periods / (tc[-1] - tc[0]) if periods >= 1 else None
+    cd_p = cd_v = None
+    if args.forces:
+        tf, fp, fv = read_forces(args.forces)
+        tf = tf * args.u / args.d
+        q = 0.5 * float(header['magUInf']) ** 2 * float(header['Aref'])
+        cd_p, cd_v = window_mean(tf, fp, a, b) / q, window_mean(tf, fv, a, b) / q
 
     def r(x, digits=6):
         return None if x is None or not math.isfinite(x) else float(f'{x:.{digits}g}')
@@ -107,6 +135,8 @@ def main():
         's_per_d_u': r(args.wall_s / t_last, 4),
         'cd_mean': r(cd_mean),
         'st': r(st),
+        'cd_pressure_mean': r(cd_p),
+        'cd_viscous_mean': r(cd_v),
         'coefficients_file': args.file,
         # beyond the chart's fields: what a reader needs to trust st and the timing
         'cl_rms': r(cl_rms),

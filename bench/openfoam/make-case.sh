@@ -24,7 +24,8 @@
 #     in the D x D patch behind the body): a transverse body force 0.05 U / t_k on the
 #     "kick" zone for t in [5, 5 + t_k] D/U, t_k = 0.5 D/U (vectorSemiImplicitSource).
 #   - slip side walls, no-slip body, outlet p = 0 with inletOutlet U.
-#   - forceCoeffs on the body every step (Cd, Cl with U, D and Aref = D x depth); fields are
+#   - forceCoeffs on the body every step (Cd, Cl with U, D and Aref = D x depth) and forces
+#     (its pressure and viscous parts, postProcessing/forces/0/force.dat); fields are
 #     written at the end time only.
 set -euo pipefail
 
@@ -287,6 +288,18 @@ face() { # face I J SIDE (xmin xmax ymin ymax)
 	echo "        magUInf $U;"
 	echo "        lRef $D;"
 	echo "        Aref $aref;"
+	echo "    }"
+	echo "    forces"
+	echo "    {"
+	echo "        type forces;"
+	echo "        libs (\"libforces.so\");"
+	echo "        writeControl timeStep;"
+	echo "        writeInterval 1;"
+	echo "        log false;"
+	echo "        patches (body);"
+	echo "        rho rhoInf;"
+	echo "        rhoInf 1;"
+	echo "        CofR ($CX $CY 0);"
 	echo "    }"
 	echo "}"
 } >"$out/system/controlDict"

@@ -60,10 +60,11 @@ u=$(sed -n 's/^u=\([^ ]*\) d=\([^ ]*\) .*/\1/p' "$out/.mpsflow-openfoam-case")
 d=$(sed -n 's/^u=\([^ ]*\) d=\([^ ]*\) .*/\2/p' "$out/.mpsflow-openfoam-case")
 json=$(/usr/bin/python3 "$here/coeffs.py" "$coeffs" --re "$re" --cells-per-d "$n" --cells "$cells" \
 	--end-time-d-u "$t_end_d_u" --wall-s "$wall" --u "$u" --d "$d" --max-co "$max_co" \
-	--machine "$mach")
+	--machine "$mach" --forces "$out/postProcessing/forces/0/force.dat")
 echo "$json"
 if [ -n "${RESULTS:-}" ]; then
 	mkdir -p "$RESULTS"
 	echo "$json" >"$RESULTS/run.json"
 	gzip -9 -n -c "$coeffs" >"$RESULTS/coefficient.dat.gz"
+	gzip -9 -n -c "$out/postProcessing/forces/0/force.dat" >"$RESULTS/force.dat.gz"
 fi
