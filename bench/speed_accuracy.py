@@ -17,6 +17,12 @@ changes it; so there Cd is re-averaged from each force series over one common wi
 last 20 D/U that every run of that Re covers, with its statistical error (the standard error
 of its 5 D/U block means). Differences between resolutions within twice their combined
 error are not extrapolated: the finest value is the reference, the error its own.
+For a shedding case mpsflow's Cd and St are likewise taken over one window every run covers,
+from 20 D/U after the latest start (a run started with --init-from begins at its source's time
+and adjusts) to the earliest end: St from the up-crossings of Cl low-passed at f D/U = 0.5, Cd
+over those whole periods (bench/sensitivity.py), the Cd error from 10 D/U block means; the
+averaging rule's own windows (summary.json) differ from run to run. pimpleFoam's shedding
+values are its run.json's (the second half of each run).
 
 Extrapolation, per code and quantity, over the three finest spacings h1 < h2 < h3 at the
 code's reference time step (CFL 0.2 for mpsflow, the smallest dt for a given D/dx being a
@@ -114,6 +120,30 @@ def common_window_cd(rows):
         r["window"] = f"{t1 - 20}-{t1}"
 
 
+def common_window_shedding(rows, settle=20.0):
+    """Cd and St of every shedding run over one window all of them cover (in place): from
+    `settle` D/U after the latest start (a run started with --init-from begins at its source's
+    time and adjusts) to the earliest end. St from the up-crossings of Cl low-passed at
+    f D/U = 0.5 and Cd over those whole periods (bench/sensitivity.py's stats); cd_err from
+    10 D/U block means."""
+    import gzip
+    import numpy as np
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from sensitivity import load, stats
+    data = [load(os.path.join(r["source"], "forces.csv.gz")) for r in rows]
+    starts = [s["time_s"][0] / r["d_over_u"] for r, s in zip(rows, data)]
+    ends = [s["time_s"][-1] / r["d_over_u"] for r, s in zip(rows, data)]
+    if not rows:
+        return
+    t0 = math.ceil(max(starts) + settle - 1e-6)
+    t1 = math.floor(min(ends) + 1e-6)
+    for r, s in zip(rows, data):
+        st = stats(s, r["d_over_u"], t0, t1)
+        r["cd"], r["st"] = float(st["cd"]), float(st["st"])
+        r["cd_err"] = window_mean(s["time_s"] / r["d_over_u"], s["cd"], t0, t1, block=10.0)[1]
+        r["window"] = f"{t0}-{t1}"
+
+
 def reference_rows(rows):
     """One row per resolution: the largest time step (the code's standard setting)."""
     best = {}
@@ -188,6 +218,8 @@ def main():
         qs = ["cd", "ld"] if steady else ["cd", "st"]
         if steady:
             common_window_cd(codes["mpsflow"] + codes["pimpleFoam"])
+        else:
+            common_window_shedding(codes["mpsflow"])
         for q in qs:
             f0s, notes = {}, {}
             for code, rows in codes.items():
@@ -197,7 +229,7 @@ def main():
                 f0s[code] = (f0, p)
                 ref = reference_rows(rows)
                 line = ", ".join(f"{r['resolution']}: {r[q]:.4f}" for r in ref if r[q] is not None)
-                where = f" (over {ref[0]['window']} D/U)" if q == "cd" and "window" in ref[0] else ""
+                where = f" (over {ref[0]['window']} D/U)" if q in ("cd", "st") and "window" in ref[0] else ""
                 if f0 is not None and p is not None:
                     verdict = f"extrapolated {f0:.4f}, observed order {p:.2f}"
                 else:
