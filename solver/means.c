@@ -580,12 +580,14 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 		"# time-mean pressure on the body's first wall layer; cp_mean = (p_mean_pa - "
 		"p_ref)/(0.5 rho U^2) with p_ref = output pressure mps.p_out = %.12g Pa, "
 		"rho = %.12g kg/m^3, U = %.12g m/s; window t = %.12g .. %.12g s, %lld samples; "
-		"faces A front x = xc - D/2, B upper, C rear, D lower, with (xc, yc) = "
-		"(%.12g, %.12g) m, D = %.12g m; arc_over_d = s/D clockwise from the front-lower "
-		"corner (up A, then B, C, D); a corner belongs to the face that begins there\n"
+		"faces A front x = xc - h, B upper, C rear, D lower, with (xc, yc) = "
+		"(%.12g, %.12g) m, D = %.12g m and h = %.12g m the half side of the W1 ring (D/2; "
+		"D/2 - dx/2 with geometry.body_surface = half_out); arc_over_d = the face's index "
+		"(A 0, B 1, C 2, D 3) + s/(2 h), s clockwise along it from its start, starting at the "
+		"front-lower corner; a corner belongs to the face that begins there\n"
 		"id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n",
 		c->p_out, c->rho, c->u, m->hdr->t_first, m->hdr->t_last,
-		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d)) {
+		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d, s->geo.body_half)) {
 		free(text);
 		fprintf(stderr, "%s: header too long\n", path);
 		return MPS_ERR_SYSTEM;

@@ -52,8 +52,8 @@ void op_divergence(const struct particles *p, const struct neighbours *nb, doubl
 				if (p->type[i] != MPS_FLUID && p->type[j] != MPS_FLUID &&
 				    p->wall[i] == MPS_WALL_SIDE)
 					w = i;
-				/* corrected: the body's velocities (zero on W1, the no-slip mirror
-				 * inside) extend the fluid's linearly, so the pair counts whole */
+				/* corrected: the body's velocities (the no-slip mirror, zero on the
+				 * faces) extend the fluid's linearly, so the pair counts whole */
 				int whole = corrected && p->wall[w] == MPS_WALL_BODY;
 				if (!whole && (p->nx[w] != 0.0 || p->ny[w] != 0.0)) {
 					double un = uij * p->nx[w] + vij * p->ny[w];
