@@ -292,7 +292,7 @@ def main():
         ax.axhline(0, color="k", lw=0.5)
         ref_text = f"{f_ref:.4g} ({against})" if f_ref is not None else "none"
         ax.set_title(f"Re = {re_}: {QUANTITIES[q]}, reference {ref_text}", fontsize=9)
-        ax.set_xlabel("wall time per D/U (s), one core")
+        ax.set_xlabel("wall time per D/U (s); one core unless the CSV says 2 threads")
         ax.set_ylabel("error against the reference (%)")
         ax.grid(True, which="both", alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
