@@ -126,15 +126,13 @@ def common_window_shedding(rows, settle=20.0):
     time and adjusts) to the earliest end. St from the up-crossings of Cl low-passed at
     f D/U = 0.5 and Cd over those whole periods (bench/sensitivity.py's stats); cd_err from
     10 D/U block means."""
-    import gzip
-    import numpy as np
+    if not rows:
+        return
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from sensitivity import load, stats
     data = [load(os.path.join(r["source"], "forces.csv.gz")) for r in rows]
     starts = [s["time_s"][0] / r["d_over_u"] for r, s in zip(rows, data)]
     ends = [s["time_s"][-1] / r["d_over_u"] for r, s in zip(rows, data)]
-    if not rows:
-        return
     t0 = math.ceil(max(starts) + settle - 1e-6)
     t1 = math.floor(min(ends) + 1e-6)
     for r, s in zip(rows, data):
