@@ -2,6 +2,7 @@
 #include "checkpoint.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -14,6 +15,23 @@ struct fingerprint {
 	uint64_t capacity, n_col;
 	int32_t x_boundary, y_boundary, wall_layers, pad;
 };
+
+/* The case that wrote a checkpoint is the reader's: the same integers, and reals equal to
+ * 1e-12 relative (a radius rebuilt from its ratio to dx, remap.c, may differ in the last
+ * bit). */
+static int same_case(const struct fingerprint *a, const struct fingerprint *b)
+{
+	const double ra[] = {a->d_over_dx, a->dx, a->dt, a->re_n, a->re_g, a->re_l,
+			     a->centre_x, a->centre_y, a->length, a->height};
+	const double rb[] = {b->d_over_dx, b->dx, b->dt, b->re_n, b->re_g, b->re_l,
+			     b->centre_x, b->centre_y, b->length, b->height};
+	for (size_t k = 0; k < sizeof ra / sizeof ra[0]; k++)
+		if (!(fabs(ra[k] - rb[k]) <= 1e-12 * fabs(rb[k])))
+			return 0;
+	return a->capacity == b->capacity && a->n_col == b->n_col &&
+	       a->x_boundary == b->x_boundary && a->y_boundary == b->y_boundary &&
+	       a->wall_layers == b->wall_layers;
+}
 
 struct state {
 	int64_t step, next_id, escapes_total, collisions_total, refills_total, count, n_snap;
@@ -131,7 +149,7 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 	if (!read_header(f, &h, path, &fp, &st, err))
 		goto done;
 	fingerprint_of(s, &mine);
-	if (memcmp(&fp, &mine, sizeof fp) != 0) {
+	if (!same_case(&fp, &mine)) {
 		fprintf(err, "%s: checkpoint does not match the case: it was written for D/dx = %g, "
 			     "dt = %.9g s, capacity %llu, domain %g x %g m; the case gives D/dx = %g, "
 			     "dt = %.9g s, capacity %llu, domain %g x %g m (geometry, radii and dt "
@@ -195,8 +213,7 @@ done:
 	return rc;
 }
 
-enum mps_status checkpoint_peek(const char *path, double *d_over_dx, double *dt, double *time,
-				FILE *err)
+enum mps_status checkpoint_peek(const char *path, struct checkpoint_info *info, FILE *err)
 {
 	FILE *f = fopen(path, "rb");
 	if (!f) {
@@ -212,7 +229,10 @@ enum mps_status checkpoint_peek(const char *path, double *d_over_dx, double *dt,
 			fprintf(err, "%s: corrupt checkpoint (D/dx %g, dt %g s, step %lld)\n", path,
 				fp.d_over_dx, fp.dt, (long long)st.step);
 		} else {
-			*d_over_dx = fp.d_over_dx, *dt = fp.dt, *time = (double)st.step * fp.dt;
+			*info = (struct checkpoint_info){
+				.d_over_dx = fp.d_over_dx, .dt = fp.dt, .time = (double)st.step * fp.dt,
+				.re_n_over_dx = fp.re_n / fp.dx, .re_g_over_dx = fp.re_g / fp.dx,
+				.re_l_over_dx = fp.re_l / fp.dx, .wall_layers = fp.wall_layers};
 			rc = MPS_OK;
 		}
 	}

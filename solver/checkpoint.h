@@ -25,9 +25,14 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 				size_t *n_snap, void *extra, size_t extra_len,
 				FILE *err) MPS_MUST_CHECK;
 
-/* The resolution, time step and time (s) a checkpoint was written at, from its header only
- * (the checksum is checked by checkpoint_read). */
-enum mps_status checkpoint_peek(const char *path, double *d_over_dx, double *dt, double *time,
+/* What a checkpoint's header says of the case that wrote it (the checksum is checked by
+ * checkpoint_read): enough to set up that case again beside another (solver/remap.c). */
+struct checkpoint_info {
+	double d_over_dx, dt, time;                   /* time in s */
+	double re_n_over_dx, re_g_over_dx, re_l_over_dx;
+	int wall_layers;
+};
+enum mps_status checkpoint_peek(const char *path, struct checkpoint_info *info,
 				FILE *err) MPS_MUST_CHECK;
 
 #endif

@@ -90,17 +90,21 @@ enum mps_status remap_fields(const struct particles *src, const struct neighbour
 enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct remap_counts *counts,
 				      FILE *err)
 {
-	double d_over_dx, dt, t;
-	enum mps_status rc = checkpoint_peek(path, &d_over_dx, &dt, &t, err);
+	struct checkpoint_info ck;
+	enum mps_status rc = checkpoint_peek(path, &ck, err);
 	if (rc != MPS_OK)
 		return rc;
-	/* the source: the same case at the checkpoint's resolution and time step */
+	const double t = ck.time;
+	/* the source: the same case at the checkpoint's resolution, time step, radii and wall
+	 * layers (only its fluid particles are read from; the run keeps its own) */
 	struct config c = s->cfg;
-	c.d_over_dx = d_over_dx, c.dt = dt;
+	c.d_over_dx = ck.d_over_dx, c.dt = ck.dt;
+	c.re_n_over_dx = ck.re_n_over_dx, c.re_g_over_dx = ck.re_g_over_dx;
+	c.re_l_over_dx = ck.re_l_over_dx, c.wall_layers = ck.wall_layers;
 	struct sim *src = NULL;
 	if ((rc = sim_create(&c, &src, err)) != MPS_OK) {
 		fprintf(err, "%s: cannot set up the case at the checkpoint's D/dx = %g, dt = %g s\n",
-			path, d_over_dx, dt);
+			path, ck.d_over_dx, ck.dt);
 		return rc;
 	}
 	int64_t *snaps = NULL;
@@ -108,8 +112,8 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 	rc = checkpoint_read(path, src, &snaps, &n_snap, NULL, 0, err);
 	free(snaps);
 	if (rc != MPS_OK)
-		fprintf(err, "%s: --init-from takes a checkpoint of the same domain, body, boundaries "
-			     "and radii; D/dx and dt may differ\n", path);
+		fprintf(err, "%s: --init-from takes a checkpoint of the same domain, body "
+			     "and boundaries; D/dx, dt, radii and wall layers may differ\n", path);
 	size_t worst = 0;
 	if (rc == MPS_OK && (rc = neighbours_build(src->nb, src->p, &worst)) != MPS_OK)
 		fprintf(err, "%s: too many neighbours round particle %lld of the checkpoint\n", path,

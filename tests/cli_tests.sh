@@ -152,6 +152,15 @@ remap)
 		"mean u of the first fine step as the coarse run's at that time, within 0.5 %"
 	expect "[ \"\$(json_val '$work/fine/summary.json' initialised_from)\" = '$work/coarse/checkpoint.bin' ]" \
 		"summary names the checkpoint it started from"
+	# other radii and wall layers than the checkpoint's (re_l 3.1, 3 layers): the source is
+	# rebuilt with its own, so the flow comes over as before (within the same 0.5 %)
+	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --set mps.re_l_over_dx=2.1 \
+		--set geometry.wall_layers=2 --steps 1 --init-from "$work/coarse/checkpoint.bin" \
+		--out "$work/radii" 2>"$work/radii.err"
+	expect "[ $? -eq 0 ]" "a run at re_l 2.1, 2 wall layers from the re_l 3.1 checkpoint exits 0"
+	t1r=$(row "$work/radii/diagnostics.csv" 2 2) u1r=$(row "$work/radii/diagnostics.csv" 2 11)
+	expect "awk 'BEGIN{u = $u60 + ($u61 - $u60) * ($t1r - $t60) / ($t61 - $t60); print \"   coarse \" u \", re_l 2.1 \" $u1r; exit !(u > 0 && ($u1r - u)^2 < (0.005 * u)^2)}'" \
+		"mean u of its first step as the coarse run's at that time, within 0.5 %"
 	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --steps 1 \
 		--init-from "$work/coarse/checkpoint.bin" --restart "$work/coarse/checkpoint.bin" \
 		--out "$work/both" 2>/dev/null
