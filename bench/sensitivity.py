@@ -7,6 +7,8 @@ Independent of `mpsflow summarize` (its rule picks its own window per run; here 
 the same window, so they compare): Cl is low-passed at f D/U = 0.5 (the averaging rule's
 screen filter, docs/statistics.md) by FFT; St = (number of up-crossings - 1) / (time between
 the first and the last) * D/U; Cd, and the raw Cl rms, are averaged over those whole periods.
+St's statistical error: St * s_T / (T sqrt(N)), s_T the standard deviation of the N periods
+about their mean T (independent periods: the error of their sum grows as sqrt(N)).
 Prints a markdown table, one row per series."""
 import argparse, gzip, sys
 import numpy as np
@@ -31,10 +33,13 @@ def stats(s, du, t0, t1):
     low = np.fft.irfft(np.fft.rfft(cl - cl.mean()) * (f <= 0.5), len(cl)) + cl.mean()
     up = np.nonzero((low[:-1] < 0) & (low[1:] >= 0))[0]
     if len(up) < 3:
-        return dict(cd=cd.mean(), st=float("nan"), periods=0, clrms=np.std(cl), clf=np.std(low))
+        return dict(cd=cd.mean(), st=float("nan"), st_err=float("nan"), periods=0, clrms=np.std(cl), clf=np.std(low))
     tu = t[up] - low[up] * (t[up + 1] - t[up]) / (low[up + 1] - low[up])
     w = slice(up[0], up[-1] + 1)
-    return dict(cd=cd[w].mean(), st=(len(up) - 1) / (tu[-1] - tu[0]), periods=len(up) - 1,
+    periods = np.diff(tu)
+    st = (len(up) - 1) / (tu[-1] - tu[0])
+    return dict(cd=cd[w].mean(), st=st, periods=len(up) - 1,
+                st_err=st * np.std(periods, ddof=1) / periods.mean() / np.sqrt(len(periods)),
                 clrms=np.sqrt(np.mean(cl[w] ** 2)), clf=np.sqrt(np.mean(low[w] ** 2)))
 
 
@@ -45,12 +50,13 @@ def main():
     a.add_argument("--to", dest="t1", type=float, required=True)
     a.add_argument("series", nargs="+")
     o = a.parse_args()
-    print(f"| run | window (D/U) | periods | Cd | St | Cl rms raw / low-passed |")
+    print(f"| run | window (D/U) | periods | Cd | St (error) | Cl rms raw / low-passed |")
     print("|---|---|---|---|---|---|")
     for item in o.series:
         label, path = item.split("=", 1)
         r = stats(load(path), o.d_over_u, o.t0, o.t1)
-        print(f"| {label} | {o.t0:g}-{o.t1:g} | {r['periods']} | {r['cd']:.4f} | {r['st']:.4f} | "
+        print(f"| {label} | {o.t0:g}-{o.t1:g} | {r['periods']} | {r['cd']:.4f} | "
+              f"{r['st']:.4f} ({r.get('st_err', float('nan')):.1g}) | "
               f"{r['clrms']:.3f} / {r['clf']:.3f} |")
 
 

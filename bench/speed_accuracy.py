@@ -20,7 +20,8 @@ error are not extrapolated: the finest value is the reference, the error its own
 For a shedding case mpsflow's Cd and St are likewise taken over one window every run covers,
 from 20 D/U after the latest start (a run started with --init-from begins at its source's time
 and adjusts) to the earliest end: St from the up-crossings of Cl low-passed at f D/U = 0.5, Cd
-over those whole periods (bench/sensitivity.py), the Cd error from 10 D/U block means; the
+over those whole periods (bench/sensitivity.py), the Cd error from 10 D/U block means, St's
+from the scatter of the periods (bench/sensitivity.py); the
 averaging rule's own windows (summary.json) differ from run to run. pimpleFoam's shedding
 values are its run.json's (the second half of each run).
 
@@ -31,6 +32,14 @@ time-step variant), for f(h) = f0 + C h^p (generalised Richardson, unequal ratio
 solved for the observed order p by bisection on [0.05, 8]; then C and f0. When the ratio
 has no root there (oscillating or stalled differences) p and f0 are reported as not
 available and the reason is printed; with two spacings nothing is extrapolated.
+How far that extrapolation can be trusted, two ways (printed, and columns of the CSV):
+  - its spread over the statistical errors: the three values drawn from normal distributions
+    of their errors (Monte Carlo, 20,000 draws, fixed seed), the 16th-84th percentiles of f0
+    and p over the draws that have an order, and the share that have none;
+  - every spacing at once (four or more): f0 + C h^p fitted by weighted least squares
+    (weights 1/error^2, p scanned on [0.05, 8] by 0.01), with its chi^2 and degrees of freedom:
+    a three-point order that the coarser spacings contradict shows as a different f0 and p
+    here, and a chi^2 far above the degrees of freedom says no single power fits them all.
 Error of a run = (f - f0) / f0 against one reference per quantity: mpsflow's f0 (the
 resolution study of this issue), or pimpleFoam's where mpsflow has none; each code's own f0
 is printed too, so the two converged answers can be compared.
@@ -46,6 +55,7 @@ import glob
 import json
 import math
 import os
+import random
 import re
 import sys
 
@@ -125,7 +135,7 @@ def common_window_shedding(rows, settle=20.0):
     `settle` D/U after the latest start (a run started with --init-from begins at its source's
     time and adjusts) to the earliest end. St from the up-crossings of Cl low-passed at
     f D/U = 0.5 and Cd over those whole periods (bench/sensitivity.py's stats); cd_err from
-    10 D/U block means."""
+    10 D/U block means, st_err from the periods' scatter."""
     if not rows:
         return
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -138,6 +148,7 @@ def common_window_shedding(rows, settle=20.0):
     for r, s in zip(rows, data):
         st = stats(s, r["d_over_u"], t0, t1)
         r["cd"], r["st"] = float(st["cd"]), float(st["st"])
+        r["st_err"] = float(st["st_err"]) if math.isfinite(st["st_err"]) else None
         r["cd_err"] = window_mean(s["time_s"] / r["d_over_u"], s["cd"], t0, t1, block=10.0)[1]
         r["window"] = f"{t0}-{t1}"
 
@@ -200,6 +211,55 @@ def extrapolate(ref, q):
     return richardson([1.0 / r["resolution"] for r in fine], [r[q] for r in fine])
 
 
+def spread(ref, q, draws=20000, seed=1):
+    """The three-finest extrapolation over the statistical errors: (f0 16th, 84th percentile,
+    p 16th, 84th, share of draws without an order), or None without three spacings with errors."""
+    fine = ref[-3:][::-1]
+    err = [r.get(q + "_err") for r in fine]
+    if len(fine) < 3 or any(not e for e in err):
+        return None
+    rng = random.Random(seed)
+    hs = [1.0 / r["resolution"] for r in fine]
+    f0s, ps = [], []
+    for _ in range(draws):
+        f0, p, _ = richardson(hs, [rng.gauss(r[q], e) for r, e in zip(fine, err)])
+        if f0 is not None:
+            f0s.append(f0)
+            ps.append(p)
+    if not f0s:
+        return None, None, None, None, 1.0
+    f0s.sort()
+    ps.sort()
+    pick = lambda a, x: a[min(len(a) - 1, int(x * len(a)))]
+    return (pick(f0s, 0.16), pick(f0s, 0.84), pick(ps, 0.16), pick(ps, 0.84),
+            1.0 - len(f0s) / draws)
+
+
+def fit_all(ref, q):
+    """f0 + C h^p over every spacing by weighted least squares (weights 1/error^2), p scanned
+    on [0.05, 8] by 0.01: (f0, p, chi2, degrees of freedom), or None with fewer than four
+    spacings or without errors."""
+    pts = [(1.0 / r["resolution"], r[q], r.get(q + "_err")) for r in ref if r[q] is not None]
+    if len(pts) < 4 or any(not e for _, _, e in pts):
+        return None
+    best = None
+    for k in range(5, 801):
+        p = k / 100
+        w = [1 / e ** 2 for _, _, e in pts]
+        x = [h ** p for h, _, _ in pts]
+        y = [f for _, f, _ in pts]
+        sw = sum(w)
+        xm = sum(a * b for a, b in zip(w, x)) / sw
+        ym = sum(a * b for a, b in zip(w, y)) / sw
+        c = (sum(a * (b - xm) * (d - ym) for a, b, d in zip(w, x, y))
+             / sum(a * (b - xm) ** 2 for a, b in zip(w, x)))
+        f0 = ym - c * xm
+        chi2 = sum(a * (d - f0 - c * b) ** 2 for a, b, d in zip(w, x, y))
+        if best is None or chi2 < best[2]:
+            best = (f0, p, chi2, len(pts) - 3)
+    return best
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--results", default="results")
@@ -208,7 +268,7 @@ def main():
     ap.add_argument("--re", type=int, nargs="+", default=[40, 200])
     a = ap.parse_args()
 
-    table, panels = [], []
+    table, panels, checks = [], [], {}
     for re_ in a.re:
         codes = {"mpsflow": mpsflow_rows(a.results, re_),
                  "pimpleFoam": openfoam_rows(a.results, re_)}
@@ -233,6 +293,23 @@ def main():
                 else:
                     verdict = f"reference {f0:.4f}, {note}"
                 print(f"Re {re_} {QUANTITIES[q]:4s} {code:10s} {line}{where}; {verdict}")
+                # how far the extrapolation can be trusted: only where there is one
+                sp = spread(ref, q) if p is not None else None
+                fa = fit_all(ref, q) if p is not None else None
+                if sp is not None and sp[0] is None:
+                    sp = None
+                if fa is not None and not 0.05 < fa[1] < 8.0:
+                    print(f"    every spacing, weighted least squares: no order inside (0.05, 8) "
+                          f"(best at {fa[1]:.2f}, chi^2 {fa[2]:.2f} on {fa[3]} degree(s) of freedom)")
+                    fa = None
+                checks[code, q] = (sp, fa)
+                if sp is not None:
+                    print(f"    over the statistical errors: extrapolated {sp[0]:.4f}-{sp[1]:.4f}, "
+                          f"order {sp[2]:.2f}-{sp[3]:.2f} (16th-84th percentile; "
+                          f"{100 * sp[4]:.1f} % of draws without an order)")
+                if fa is not None:
+                    print(f"    every spacing, weighted least squares: {fa[0]:.4f}, order {fa[1]:.2f}, "
+                          f"chi^2 {fa[2]:.2f} on {fa[3]} degree(s) of freedom")
             against = next((c for c in ("mpsflow", "pimpleFoam") if c in f0s), None)
             f_ref = f0s[against][0] if against else None
             how = "" if against is None else ("extrapolated" if f0s[against][1] else "finest")
@@ -243,6 +320,7 @@ def main():
                         continue
                     err = (r[q] - f_ref) / f_ref if f_ref is not None else None
                     f0, p = f0s.get(code, (None, None))
+                    sp, fa = checks.get((code, q), (None, None))
                     table.append({"re": re_, "quantity": QUANTITIES[q], "code": code,
                                   "resolution": r["resolution"],
                                   "dt_over_d_u": f"{r['dt_over_d_u']:.5g}",
@@ -253,11 +331,17 @@ def main():
                                   "window_d_u": r.get("window", "") if q == "cd" else "",
                                   "own_extrapolated": "" if p is None else f"{f0:.5g}",
                                   "own_observed_order": "" if p is None else f"{p:.3g}",
+                                  "own_extrapolated_16": "" if sp is None else f"{sp[0]:.5g}",
+                                  "own_extrapolated_84": "" if sp is None else f"{sp[1]:.5g}",
+                                  "fit_all_extrapolated": "" if fa is None else f"{fa[0]:.5g}",
+                                  "fit_all_order": "" if fa is None else f"{fa[1]:.3g}",
+                                  "fit_all_chi2_dof": "" if fa is None else f"{fa[2]:.3g}/{fa[3]}",
                                   "reference": "" if f_ref is None else f"{f_ref:.5g}",
                                   "reference_from": f"{against} {how}" if against else "",
                                   "rel_error": "" if err is None else f"{err:.4g}",
                                   "binary": r["binary"], "source": r["source"]})
-            panels.append((re_, q, f"{against}, {how}" if against else None, f_ref))
+            panels.append((re_, q, f"{against}, {how}" if against else None, f_ref,
+                           checks.get((against, q), (None, None))))
 
     os.makedirs(os.path.dirname(a.csv) or ".", exist_ok=True)
     with open(a.csv, "w", newline="") as f:
@@ -271,7 +355,7 @@ def main():
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.8), squeeze=False)
     marker = {"mpsflow": "o", "pimpleFoam": "s"}
-    for ax, (re_, q, against, f_ref) in zip(axes[0], panels):
+    for ax, (re_, q, against, f_ref, (sp, fa)) in zip(axes[0], panels):
         rows = [r for r in table if r["re"] == re_ and r["quantity"] == QUANTITIES[q]
                 and r["rel_error"] != ""]
         for code in ("mpsflow", "pimpleFoam"):
@@ -288,9 +372,15 @@ def main():
                             xytext=(4, 3), fontsize=7)
         ax.set_xscale("log")
         ax.axhline(0, color="k", lw=0.5)
+        if sp is not None:  # where the reference itself may lie: its statistical spread
+            ax.axhspan(100 * (sp[0] / f_ref - 1), 100 * (sp[1] / f_ref - 1), color="0.5",
+                       alpha=0.2, lw=0, label="reference, 16-84 % over the errors")
+        if fa is not None:
+            ax.axhline(100 * (fa[0] / f_ref - 1), color="0.3", ls="--", lw=0.8,
+                       label=f"all spacings' fit (order {fa[1]:.2f})")
         ref_text = f"{f_ref:.4g} ({against})" if f_ref is not None else "none"
         ax.set_title(f"Re = {re_}: {QUANTITIES[q]}, reference {ref_text}", fontsize=9)
-        ax.set_xlabel("wall time per D/U (s); one core unless the CSV says 2 threads")
+        ax.set_xlabel("wall s per D/U (1 core; 2 where the CSV says)", fontsize=8)
         ax.set_ylabel("error against the reference (%)")
         ax.grid(True, which="both", alpha=0.3)
         if ax.get_legend_handles_labels()[0]:

@@ -24,6 +24,11 @@ endforeach()
 add_test(NAME cli_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_test.sh
                                 $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_bench PROPERTIES LABELS integration)
+# The resolution study's extrapolation (bench/speed_accuracy.py) against analytic data.
+find_program(PYTHON3 python3 REQUIRED)
+add_test(NAME bench_extrapolation
+         COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_extrapolation.py)
+set_tests_properties(bench_extrapolation PROPERTIES LABELS unit)
 
 # ParaView opens a run's output (needs pvpython from Debian's paraview package).
 find_program(PVPYTHON pvpython)
