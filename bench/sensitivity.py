@@ -33,7 +33,8 @@ def stats(s, du, t0, t1):
     low = np.fft.irfft(np.fft.rfft(cl - cl.mean()) * (f <= 0.5), len(cl)) + cl.mean()
     up = np.nonzero((low[:-1] < 0) & (low[1:] >= 0))[0]
     if len(up) < 3:
-        return dict(cd=cd.mean(), st=float("nan"), st_err=float("nan"), periods=0, clrms=np.std(cl), clf=np.std(low))
+        return dict(cd=cd.mean(), st=float("nan"), st_err=float("nan"), periods=0,
+                    clrms=np.std(cl), clf=np.std(low))
     tu = t[up] - low[up] * (t[up + 1] - t[up]) / (low[up + 1] - low[up])
     w = slice(up[0], up[-1] + 1)
     periods = np.diff(tu)

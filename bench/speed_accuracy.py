@@ -299,8 +299,9 @@ def main():
                 if sp is not None and sp[0] is None:
                     sp = None
                 if fa is not None and not 0.05 < fa[1] < 8.0:
-                    print(f"    every spacing, weighted least squares: no order inside (0.05, 8) "
-                          f"(best at {fa[1]:.2f}, chi^2 {fa[2]:.2f} on {fa[3]} degree(s) of freedom)")
+                    print(f"    every spacing, weighted least squares: no order inside "
+                          f"(0.05, 8) (best at {fa[1]:.2f}, chi^2 {fa[2]:.2f} on {fa[3]} "
+                          f"degree(s) of freedom)")
                     fa = None
                 checks[code, q] = (sp, fa)
                 if sp is not None:
@@ -308,8 +309,8 @@ def main():
                           f"order {sp[2]:.2f}-{sp[3]:.2f} (16th-84th percentile; "
                           f"{100 * sp[4]:.1f} % of draws without an order)")
                 if fa is not None:
-                    print(f"    every spacing, weighted least squares: {fa[0]:.4f}, order {fa[1]:.2f}, "
-                          f"chi^2 {fa[2]:.2f} on {fa[3]} degree(s) of freedom")
+                    print(f"    every spacing, weighted least squares: {fa[0]:.4f}, "
+                          f"order {fa[1]:.2f}, chi^2 {fa[2]:.2f} on {fa[3]} degree(s) of freedom")
             against = next((c for c in ("mpsflow", "pimpleFoam") if c in f0s), None)
             f_ref = f0s[against][0] if against else None
             how = "" if against is None else ("extrapolated" if f0s[against][1] else "finest")
