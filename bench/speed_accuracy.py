@@ -242,15 +242,15 @@ def fit_all(ref, q):
     pts = [(1.0 / r["resolution"], r[q], r.get(q + "_err")) for r in ref if r[q] is not None]
     if len(pts) < 4 or any(not e for _, _, e in pts):
         return None
+    w = [1 / e ** 2 for _, _, e in pts]
+    y = [f for _, f, _ in pts]
+    sw = sum(w)
+    ym = sum(a * b for a, b in zip(w, y)) / sw
     best = None
     for k in range(5, 801):
         p = k / 100
-        w = [1 / e ** 2 for _, _, e in pts]
         x = [h ** p for h, _, _ in pts]
-        y = [f for _, f, _ in pts]
-        sw = sum(w)
         xm = sum(a * b for a, b in zip(w, x)) / sw
-        ym = sum(a * b for a, b in zip(w, y)) / sw
         c = (sum(a * (b - xm) * (d - ym) for a, b, d in zip(w, x, y))
              / sum(a * (b - xm) ** 2 for a, b in zip(w, x)))
         f0 = ym - c * xm
