@@ -59,6 +59,9 @@ import random
 import re
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sensitivity import block_error, load, stats  # noqa: E402 (bench/ is not a package)
+
 QUANTITIES = {"cd": "Cd", "st": "St", "ld": "L/D"}
 
 
@@ -116,9 +119,7 @@ def window_mean(t, x, t0, t1, block=5.0):
     """Time mean over [t0, t1] and the standard error of its block means."""
     import numpy as np
     m = (t >= t0) & (t <= t1)
-    nb = int(round((t1 - t0) / block))
-    means = [x[m & (t >= t0 + k * block) & (t < t0 + (k + 1) * block)].mean() for k in range(nb)]
-    return float(np.trapz(x[m], t[m]) / (t[m][-1] - t[m][0])), float(np.std(means, ddof=1) / math.sqrt(nb))
+    return float(np.trapz(x[m], t[m]) / (t[m][-1] - t[m][0])), block_error(t, x, t0, t1, block)
 
 
 def common_window_cd(rows):
@@ -138,8 +139,6 @@ def common_window_shedding(rows, settle=20.0):
     10 D/U block means, st_err from the periods' scatter."""
     if not rows:
         return
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from sensitivity import load, stats
     data = [load(os.path.join(r["source"], "forces.csv.gz")) for r in rows]
     starts = [s["time_s"][0] / r["d_over_u"] for r, s in zip(rows, data)]
     ends = [s["time_s"][-1] / r["d_over_u"] for r, s in zip(rows, data)]
@@ -149,7 +148,7 @@ def common_window_shedding(rows, settle=20.0):
         st = stats(s, r["d_over_u"], t0, t1)
         r["cd"], r["st"] = float(st["cd"]), float(st["st"])
         r["st_err"] = float(st["st_err"]) if math.isfinite(st["st_err"]) else None
-        r["cd_err"] = window_mean(s["time_s"] / r["d_over_u"], s["cd"], t0, t1, block=10.0)[1]
+        r["cd_err"] = float(st["cd_err"])
         r["window"] = f"{t0}-{t1}"
 
 
