@@ -6,7 +6,8 @@ usage: bench/sensitivity.py --d-over-u S --from T0 --to T1 LABEL=FORCES_CSV[.gz]
 Independent of `mpsflow summarize` (its rule picks its own window per run; here every run gets
 the same window, so they compare): Cl is low-passed at f D/U = 0.5 (the averaging rule's
 screen filter, docs/statistics.md) by FFT; St = (number of up-crossings - 1) / (time between
-the first and the last) * D/U; Cd, and the raw Cl rms, are averaged over those whole periods.
+the first and the last) * D/U; Cd, its pressure and viscous parts (where the series has them)
+and the raw Cl rms are averaged over those whole periods.
 St's statistical error: St * s_T / (T sqrt(N)), s_T the standard deviation of the N periods
 about their mean T (independent periods: the error of their sum grows as sqrt(N)); Cd's: the
 standard error of its 10 D/U block means over the window (block_error).
@@ -38,6 +39,8 @@ def stats(s, du, t0, t1):
     t = s["time_s"] / du
     m = (t >= t0) & (t <= t1)
     t, cd, cl = t[m], s["cd"][m], s["cl"][m]
+    nan = np.full(len(t), np.nan)
+    cdp, cdv = (s[k][m] if k in s else nan for k in ("cd_pressure", "cd_viscous"))
     if len(t) < 16:
         raise SystemExit(f"only {len(t)} samples in [{t0}, {t1}] D/U")
     cd_err = block_error(t, cd, t0, t1, 10.0)
@@ -46,13 +49,15 @@ def stats(s, du, t0, t1):
     low = np.fft.irfft(np.fft.rfft(cl - cl.mean()) * (f <= 0.5), len(cl)) + cl.mean()
     up = np.nonzero((low[:-1] < 0) & (low[1:] >= 0))[0]
     if len(up) < 3:
-        return dict(cd=cd.mean(), cd_err=cd_err, st=float("nan"), st_err=float("nan"), periods=0,
+        return dict(cd=cd.mean(), cd_err=cd_err, cdp=cdp.mean(), cdv=cdv.mean(),
+                    st=float("nan"), st_err=float("nan"), periods=0,
                     clrms=np.std(cl), clf=np.std(low))
     tu = t[up] - low[up] * (t[up + 1] - t[up]) / (low[up + 1] - low[up])
     w = slice(up[0], up[-1] + 1)
     periods = np.diff(tu)
     st = (len(up) - 1) / (tu[-1] - tu[0])
-    return dict(cd=cd[w].mean(), cd_err=cd_err, st=st, periods=len(up) - 1,
+    return dict(cd=cd[w].mean(), cd_err=cd_err, cdp=cdp[w].mean(), cdv=cdv[w].mean(),
+                st=st, periods=len(up) - 1,
                 st_err=st * np.std(periods, ddof=1) / periods.mean() / np.sqrt(len(periods)),
                 clrms=np.sqrt(np.mean(cl[w] ** 2)), clf=np.sqrt(np.mean(low[w] ** 2)))
 
@@ -64,12 +69,13 @@ def main():
     a.add_argument("--to", dest="t1", type=float, required=True)
     a.add_argument("series", nargs="+")
     o = a.parse_args()
-    print(f"| run | window (D/U) | periods | Cd (error) | St (error) | Cl rms raw / low-passed |")
-    print("|---|---|---|---|---|---|")
+    print(f"| run | window (D/U) | periods | Cd (error) | Cd pressure / viscous | St (error) | Cl rms raw / low-passed |")
+    print("|---|---|---|---|---|---|---|")
     for item in o.series:
         label, path = item.split("=", 1)
         r = stats(load(path), o.d_over_u, o.t0, o.t1)
         print(f"| {label} | {o.t0:g}-{o.t1:g} | {r['periods']} | {r['cd']:.4f} ({r['cd_err']:.1g}) | "
+              f"{r['cdp']:.4f} / {r['cdv']:.4f} | "
               f"{r['st']:.4f} ({r['st_err']:.1g}) | "
               f"{r['clrms']:.3f} / {r['clf']:.3f} |")
 

@@ -19,7 +19,8 @@
 #   times that, 25 about 10-20 times (docs/validation.md).
 #   INIT_FROM=CHECKPOINT starts a new run from another resolution's developed state
 #   (mpsflow run --init-from); MEANS_START=T (D/U) starts its time means at T instead.
-#   Checkpoints every 5 D/U. A long run that goes on while the tree is rebuilt should run a
+#   Checkpoints every 5 D/U; a run stopped by SIGTERM to mpsflow (exit 4) writes one at once,
+#   files its results so far as above and exits 4; the same command resumes it. A long run that goes on while the tree is rebuilt should run a
 #   copy of the binary: MPSFLOW=/tmp/mpsflow scripts/validate.sh ... (default build/solver/mpsflow).
 #   A variant of the case: SET="key=value ..." adds those --set options and SUFFIX=-name
 #   names its folders (runs/validation/square-re<RE>-d<NN><SUFFIX>, results/square-re<RE>/
@@ -93,7 +94,11 @@ square)
 		cmd="$cmd --init-from $INIT_FROM"
 	fi
 	echo "$cmd"
-	$cmd
+	rc=0
+	$cmd || rc=$?
+	# 4: stopped by SIGINT/SIGTERM on a checkpoint; the piece's results are filed all the same
+	# (its summary is of the record so far), and the same command resumes it
+	[ $rc -eq 0 ] || [ $rc -eq 4 ] || exit $rc
 	$bin summarize "$run"
 	mkdir -p "$res"
 	for f in config.ini summary.json lift_spectrum.csv centreline.csv surface_pressure.csv; do
@@ -101,6 +106,7 @@ square)
 	done
 	gzip -9 -n -c "$run/forces.csv" > "$res/forces.csv.gz"
 	du -sh "$res"
+	exit $rc
 	;;
 *)
 	echo "usage: scripts/validate.sh channel [D_OVER_DX...] | square RE D_OVER_DX T_END_D_U" >&2
