@@ -59,8 +59,9 @@ import random
 import re
 import sys
 
+# bench/sensitivity.py (fixed-window statistics) is imported where it is used: it needs numpy,
+# and the extrapolation functions tested by tests/test_extrapolation.py do not
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from sensitivity import block_error, load, stats  # noqa: E402 (bench/ is not a package)
 
 QUANTITIES = {"cd": "Cd", "st": "St", "ld": "L/D"}
 
@@ -118,6 +119,7 @@ def series(r):
 def window_mean(t, x, t0, t1, block=5.0):
     """Time mean over [t0, t1] and the standard error of its block means."""
     import numpy as np
+    from sensitivity import block_error
     m = (t >= t0) & (t <= t1)
     return float(np.trapz(x[m], t[m]) / (t[m][-1] - t[m][0])), block_error(t, x, t0, t1, block)
 
@@ -139,6 +141,7 @@ def common_window_shedding(rows, settle=20.0):
     10 D/U block means, st_err from the periods' scatter."""
     if not rows:
         return
+    from sensitivity import load, stats
     data = [load(os.path.join(r["source"], "forces.csv.gz")) for r in rows]
     starts = [s["time_s"][0] / r["d_over_u"] for r, s in zip(rows, data)]
     ends = [s["time_s"][-1] / r["d_over_u"] for r, s in zip(rows, data)]
