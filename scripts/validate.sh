@@ -20,8 +20,9 @@
 #   INIT_FROM=CHECKPOINT starts a new run from another resolution's developed state
 #   (mpsflow run --init-from); MEANS_START=T (D/U) starts its time means at T instead.
 #   Checkpoints every 5 D/U; a run stopped by SIGTERM to mpsflow (exit 4) writes one at once,
-#   files its results so far as above and exits 4; the same command resumes it. A long run that goes on while the tree is rebuilt should run a
-#   copy of the binary: MPSFLOW=/tmp/mpsflow scripts/validate.sh ... (default build/solver/mpsflow).
+#   files its results so far as above and exits 4; the same command resumes it. A long run
+#   that goes on while the tree is rebuilt should run a copy of the binary:
+#   MPSFLOW=/tmp/mpsflow scripts/validate.sh ... (default build/solver/mpsflow).
 #   A variant of the case: SET="key=value ..." adds those --set options and SUFFIX=-name
 #   names its folders (runs/validation/square-re<RE>-d<NN><SUFFIX>, results/square-re<RE>/
 #   d<NN><SUFFIX>): SUFFIX=-half_out SET=geometry.body_surface=half_out ... (needs SUFFIX).
