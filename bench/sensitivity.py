@@ -6,8 +6,8 @@ usage: bench/sensitivity.py --d-over-u S --from T0 --to T1 LABEL=FORCES_CSV[.gz]
 Independent of `mpsflow summarize` (its rule picks its own window per run; here every run gets
 the same window, so they compare): Cl is low-passed at f D/U = 0.5 (the averaging rule's
 screen filter, docs/statistics.md) by FFT; St = (number of up-crossings - 1) / (time between
-the first and the last) * D/U; Cd, its pressure and viscous parts (where the series has them)
-and the raw Cl rms are averaged over those whole periods.
+the first and the last) * D/U; Cd, its pressure and viscous parts and the raw Cl rms are
+averaged over those whole periods.
 St's statistical error: St * s_T / (T sqrt(N)), s_T the standard deviation of the N periods
 about their mean T (independent periods: the error of their sum grows as sqrt(N)); Cd's: the
 standard error of its 10 D/U block means over the window (block_error).
@@ -39,8 +39,7 @@ def stats(s, du, t0, t1):
     t = s["time_s"] / du
     m = (t >= t0) & (t <= t1)
     t, cd, cl = t[m], s["cd"][m], s["cl"][m]
-    nan = np.full(len(t), np.nan)
-    cdp, cdv = (s[k][m] if k in s else nan for k in ("cd_pressure", "cd_viscous"))
+    cdp, cdv = s["cd_pressure"][m], s["cd_viscous"][m]
     if len(t) < 16:
         raise SystemExit(f"only {len(t)} samples in [{t0}, {t1}] D/U")
     cd_err = block_error(t, cd, t0, t1, 10.0)
