@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Cd, Cl and St of force series over a fixed window, for the tolerance and time-step studies.
 
-usage: bench/sensitivity.py --d-over-u S --from T0 --to T1 LABEL=FORCES_CSV[.gz] ...
+usage: bench/sensitivity.py --d-over-u S --from T0 --to T1 [--block B] LABEL=FORCES_CSV[.gz] ...
 
 Independent of `mpsflow summarize` (its rule picks its own window per run; here every run gets
 the same window, so they compare): Cl is low-passed at f D/U = 0.5 (the averaging rule's
@@ -10,7 +10,9 @@ the first and the last) * D/U; Cd, its pressure and viscous parts and the raw Cl
 averaged over those whole periods.
 St's statistical error: St * s_T / (T sqrt(N)), s_T the standard deviation of the N periods
 about their mean T (independent periods: the error of their sum grows as sqrt(N)); Cd's: the
-standard error of its 10 D/U block means over the window (block_error).
+standard error of its B D/U block means over the window (block_error; B = 10 unless --block).
+The block error holds where the blocks are independent: a wake whose drag wanders on a longer
+scale than B needs a larger B (the error then grows with B; compare B = 10, 20, 30).
 Prints a markdown table, one row per series."""
 import argparse, gzip, sys
 import numpy as np
@@ -35,14 +37,14 @@ def block_error(t, x, t0, t1, block):
     return float(np.std(means, ddof=1) / np.sqrt(nb))
 
 
-def stats(s, du, t0, t1):
+def stats(s, du, t0, t1, block=10.0):
     t = s["time_s"] / du
     m = (t >= t0) & (t <= t1)
     t, cd, cl = t[m], s["cd"][m], s["cl"][m]
     cdp, cdv = s["cd_pressure"][m], s["cd_viscous"][m]
     if len(t) < 16:
         raise SystemExit(f"only {len(t)} samples in [{t0}, {t1}] D/U")
-    cd_err = block_error(t, cd, t0, t1, 10.0)
+    cd_err = block_error(t, cd, t0, t1, block)
     dt = np.median(np.diff(t))
     f = np.fft.rfftfreq(len(cl), dt)
     low = np.fft.irfft(np.fft.rfft(cl - cl.mean()) * (f <= 0.5), len(cl)) + cl.mean()
@@ -66,13 +68,14 @@ def main():
     a.add_argument("--d-over-u", type=float, required=True)
     a.add_argument("--from", dest="t0", type=float, required=True)
     a.add_argument("--to", dest="t1", type=float, required=True)
+    a.add_argument("--block", type=float, default=10.0, help="Cd error's block, D/U (default 10)")
     a.add_argument("series", nargs="+")
     o = a.parse_args()
     print(f"| run | window (D/U) | periods | Cd (error) | Cd pressure / viscous | St (error) | Cl rms raw / low-passed |")
     print("|---|---|---|---|---|---|---|")
     for item in o.series:
         label, path = item.split("=", 1)
-        r = stats(load(path), o.d_over_u, o.t0, o.t1)
+        r = stats(load(path), o.d_over_u, o.t0, o.t1, o.block)
         print(f"| {label} | {o.t0:g}-{o.t1:g} | {r['periods']} | {r['cd']:.4f} ({r['cd_err']:.1g}) | "
               f"{r['cdp']:.4f} / {r['cdv']:.4f} | "
               f"{r['st']:.4f} ({r['st_err']:.1g}) | "
