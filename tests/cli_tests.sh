@@ -8,6 +8,9 @@
 #              forces.csv, through the shedding kick)
 #   remap      --init-from: a D/dx = 15 run from a D/dx = 10 checkpoint starts at its time with
 #              its mean flow; with --restart, or from another domain, exit 2, nothing written
+#   threads    40 steps of the shortened cylinder case (the kick at step 20) on one thread
+#              and on three: forces.csv, the checkpoint and every non-timing diagnostics
+#              column identical, bit for bit (gather loops, fixed-chunk reductions)
 #   signal     SIGTERM writes a checkpoint and exits 4; the run resumes from it
 #   bad_input  each class of bad input: exit 2, one message naming file, line and key,
 #              nothing written
@@ -42,6 +45,8 @@ case_file=$src/cases/channel-d10.ini
 small=(--set geometry.length=1.0 --set geometry.height=0.6 --set geometry.centre_x=0.3
        --set geometry.centre_y=0.3)
 csv_col() { awk -F, -v c="$2" 'NR==1{for(i=1;i<=NF;i++) if($i==c) k=i; next} {v=$k} END{print v}' "$1"; }
+# diagnostics.csv without its timing columns (t_*_s): what must be reproducible
+untimed() { awk -F, 'NR==1{for(i=1;i<=NF;i++) keep[i]=($i !~ /^t_/)} {o=""; for(i=1;i<=NF;i++) if(keep[i]) o=o $i ","; print o}' "$1"; }
 json_val() { sed -n "s/^  \"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p" "$1"; }
 
 # the cylinder tests' shortened domain (stated in the header above)
@@ -110,7 +115,7 @@ restart)
 	expect "[ $? -eq 0 ]" "runs and restart exit 0"
 	expect "cmp -s '$work/a/checkpoint.bin' '$work/c/checkpoint.bin'" \
 		"checkpoint after 40 steps identical to 20 + restart + 20"
-	expect "cmp -s <(cut -d, -f1-16 '$work/a/diagnostics.csv') <(cut -d, -f1-16 '$work/c/diagnostics.csv')" \
+	expect "cmp -s <(untimed '$work/a/diagnostics.csv') <(untimed '$work/c/diagnostics.csv')" \
 		"diagnostics identical (all non-timing columns, 40 rows)"
 	expect "cmp -s '$work/a/particles.hdf.series' '$work/c/particles.hdf.series'" "snapshot series identical"
 	expect "[ \$(json_val '$work/c/summary.json' steps) = 40 ]" "restarted summary counts 40 steps"
@@ -169,6 +174,25 @@ remap)
 		--init-from "$work/coarse/checkpoint.bin" --out "$work/other" 2>"$work/other.err"
 	expect "[ $? -eq 2 ] && [ ! -e '$work/other' ] && grep -q 'coarse/checkpoint.bin' '$work/other.err'" \
 		"a checkpoint of another domain: exit 2, the file named, nothing written"
+	;;
+threads)
+	# the result must not depend on the thread count (docs/architecture.md): what lets a run
+	# lost with its machine be regenerated exactly on another, whatever its cores
+	for t in 1 3; do
+		OMP_NUM_THREADS=$t OMP_WAIT_POLICY=passive "$bin" run "$src/cases/square-re200-d10.ini" \
+			"${short_body[@]}" --set shedding.kick_time=25 --steps 40 --out "$work/t$t" >/dev/null
+		expect "[ $? -eq 0 ]" "40 steps on $t thread(s) exit 0"
+	done
+	expect "cmp -s '$work/t1/forces.csv' '$work/t3/forces.csv'" "forces.csv identical on 1 and 3 threads"
+	expect "cmp -s '$work/t1/checkpoint.bin' '$work/t3/checkpoint.bin'" \
+		"checkpoint identical on 1 and 3 threads"
+	expect "cmp -s <(untimed '$work/t1/diagnostics.csv') <(untimed '$work/t3/diagnostics.csv')" \
+		"diagnostics identical on 1 and 3 threads (all non-timing columns)"
+	# and the comparison can fail: the kick moved by one step changes the forces
+	OMP_NUM_THREADS=1 "$bin" run "$src/cases/square-re200-d10.ini" "${short_body[@]}" \
+		--set shedding.kick_time=26.25 --steps 40 --out "$work/t1k" >/dev/null
+	expect "! cmp -s '$work/t1/forces.csv' '$work/t1k/forces.csv'" \
+		"a kick one step later gives other forces (the comparison sees a change)"
 	;;
 signal)
 	out=$work/sig
