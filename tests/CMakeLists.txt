@@ -29,6 +29,10 @@ find_program(PYTHON3 python3 REQUIRED)
 add_test(NAME bench_extrapolation
          COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_extrapolation.py)
 set_tests_properties(bench_extrapolation PROPERTIES LABELS unit)
+# How far a drag series wanders (bench/wander.py) against an AR(1) series' exact block
+# statistics; Debian's python3, where scripts/setup.sh installs numpy.
+add_test(NAME bench_wander COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_wander.py)
+set_tests_properties(bench_wander PROPERTIES LABELS unit)
 
 # ParaView opens a run's output (needs pvpython from Debian's paraview package).
 find_program(PVPYTHON pvpython)
