@@ -13,12 +13,13 @@ longer than B, and an error computed from such blocks is a lower bound.
 --windows: each window's Cd mean, and its error s_B sqrt(B / L) for every B (L the window's
 length): the error a mean over L D/U has when its B-blocks are independent, with s_B pooled
 from the whole record rather than from the few blocks inside one window (sensitivity.py's
-block error, which with two to eight blocks is itself uncertain by 25-50 %).
+block error, which from n blocks is itself uncertain by about 1/sqrt(2 (n - 1)): 71 % at
+two blocks, 27 % at eight).
 Prints markdown tables. Independent of `mpsflow summarize`."""
 import argparse
 import math
-import sys
 import os
+import sys
 
 import numpy as np
 

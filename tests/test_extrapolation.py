@@ -9,25 +9,11 @@
   16th-84th percentile half-width of the Monte Carlo draws equals the delta-method standard
   deviation (finite-difference gradient of f0 in the three values) to 5 %.
 Exit 0 when every check holds, 1 otherwise."""
-import importlib.util
 import math
-import os
-import sys
 
-here = os.path.dirname(os.path.abspath(__file__))
-spec = importlib.util.spec_from_file_location(
-    "speed_accuracy", os.path.join(here, "..", "bench", "speed_accuracy.py"))
-sa = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(sa)
+from benchcheck import check, finish, load_bench
 
-failures = 0
-
-
-def check(name, ok, detail):
-    global failures
-    print(f"{'ok  ' if ok else 'FAIL'} {name}: {detail}")
-    failures += not ok
-
+sa = load_bench("speed_accuracy")
 
 f0, c, p = 1.5, 0.8, 1.7
 f = lambda h: f0 + c * h ** p
@@ -68,4 +54,4 @@ check("spread half-width = delta-method sigma", abs(half / math.sqrt(var) - 1) <
       f"{half:.3g} vs {math.sqrt(var):.3g}")
 check("spread: every draw has an order", none == 0.0, f"{none:.3f} without")
 
-sys.exit(1 if failures else 0)
+finish()

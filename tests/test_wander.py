@@ -10,26 +10,13 @@ and r_B must lie within 0.05 / 0.08 of the exact lag-one correlation (0.158 / 0.
 sampling error is about 1/sqrt(N): 0.01 / 0.022); the same series with its blocks of 200
 shuffled out of order must give |r_B| < 0.05 (the lag is read in time order: the ordered
 series' 0.158 is three tolerances away). Exit 0 when every check holds, 1 otherwise."""
-import importlib.util
 import math
-import os
-import sys
 
 import numpy as np
 
-here = os.path.dirname(os.path.abspath(__file__))
-spec = importlib.util.spec_from_file_location("wander", os.path.join(here, "..", "bench", "wander.py"))
-wd = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(wd)
+from benchcheck import check, finish, load_bench
 
-failures = 0
-
-
-def check(name, ok, detail):
-    global failures
-    print(f"{'ok  ' if ok else 'FAIL'} {name}: {detail}")
-    failures += not ok
-
+wd = load_bench("wander")
 
 rng = np.random.default_rng(20261220)
 phi, n_samples, dt = 0.98, 2_000_000, 0.01
@@ -68,4 +55,4 @@ xs = x.reshape(-1, 200)[perm].ravel()
 _, _, r1 = wd.block_stats(t, xs, 0.0, t[-1] + dt, 200 * dt)
 check("r_B of shuffled blocks", abs(r1) < 0.05, f"{r1:+.3f}")
 
-sys.exit(1 if failures else 0)
+finish()
