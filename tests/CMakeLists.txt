@@ -67,3 +67,10 @@ else()
                    $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli_no_catalyst PROPERTIES LABELS integration)
 endif()
+
+# The outputs of two coarse reference runs (Re = 200 past the kick, Re = 40 past the ramp)
+# against their sha256 at the reference commit: a change of the code's shape must leave
+# every bit of the results as it was (tests/reference/runs.sh).
+add_test(NAME reference_runs
+         COMMAND bash -c "bash ${CMAKE_CURRENT_SOURCE_DIR}/reference/runs.sh $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/reference | diff ${CMAKE_CURRENT_SOURCE_DIR}/reference/hashes.sha256 -")
+set_tests_properties(reference_runs PROPERTIES LABELS integration TIMEOUT 1200)
