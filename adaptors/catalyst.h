@@ -23,8 +23,8 @@
 
 #include <stddef.h>
 #include <stdio.h>
-#include "particles.h"
-#include "status.h"
+#include "physics/particles.h"
+#include "base/status.h"
 
 #ifdef __cplusplus
 extern "C" {

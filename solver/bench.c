@@ -21,10 +21,10 @@
 #include <sys/resource.h>
 #include <time.h>
 
-#include "checkpoint.h"
-#include "means.h"
-#include "sim.h"
-#include "version.h"
+#include "io/checkpoint.h"
+#include "analysis/means.h"
+#include "physics/sim.h"
+#include "base/version.h"
 
 enum {
 	PH_NEIGHBOURS, PH_PREDICT, PH_COLLISION, PH_DENSITY, PH_ASSEMBLE, PH_SOLVE, PH_CORRECT,

@@ -10,8 +10,8 @@
 #define MPS_BENCH_H
 
 #include <stdio.h>
-#include "config.h"
-#include "status.h"
+#include "case/config.h"
+#include "base/status.h"
 
 struct bench_options {
 	const char *restart; /* checkpoint of the same case to start from, or NULL: from rest */

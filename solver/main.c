@@ -7,10 +7,10 @@
 #include <string.h>
 
 #include "bench.h"
-#include "config.h"
+#include "case/config.h"
 #include "run.h"
-#include "summarize.h"
-#include "version.h"
+#include "analysis/summarize.h"
+#include "base/version.h"
 
 static const char USAGE[] =
 	"usage: mpsflow run CASE [--set SECTION.KEY=VALUE]... [--out DIR] [--steps N]\n"

@@ -4,8 +4,8 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "checkpoint.h"
-#include "kernel.h"
+#include "io/checkpoint.h"
+#include "physics/kernel.h"
 
 enum mps_status remap_fields(const struct particles *src, const struct neighbours *nb,
 			     double radius, struct particles *dst, struct remap_counts *counts)

@@ -21,9 +21,9 @@
 
 #include <stddef.h>
 #include <stdio.h>
-#include "neighbours.h"
-#include "particles.h"
-#include "sim.h"
+#include "physics/neighbours.h"
+#include "physics/particles.h"
+#include "physics/sim.h"
 
 struct remap_counts {
 	size_t linear, shepard, nearest, empty; /* destination fluid particles by method */

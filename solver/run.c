@@ -13,15 +13,15 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "checkpoint.h"
-#include "diagnostics.h"
-#include "io.h"
-#include "means.h"
+#include "io/checkpoint.h"
+#include "io/diagnostics.h"
+#include "io/io.h"
+#include "analysis/means.h"
 #include "remap.h"
-#include "sim.h"
-#include "summarize.h"
-#include "summary.h"
-#include "version.h"
+#include "physics/sim.h"
+#include "analysis/summarize.h"
+#include "io/summary.h"
+#include "base/version.h"
 #ifdef MPSFLOW_HAVE_CATALYST
 #include "catalyst.h"
 #endif

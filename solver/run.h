@@ -4,8 +4,8 @@
 #define MPS_RUN_H
 
 #include <stdio.h>
-#include "config.h"
-#include "status.h"
+#include "case/config.h"
+#include "base/status.h"
 
 struct run_options {
 	const char *out_dir;   /* default runs/<case name>, or the restart file's folder */

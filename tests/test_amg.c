@@ -25,7 +25,7 @@
 #include <omp.h>
 #endif
 
-#include "amg.h"
+#include "physics/amg.h"
 #include "test_support.h"
 #include "unit.h"
 

@@ -12,7 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "config.h"
+#include "case/config.h"
 #include "unit.h"
 
 static char dir[] = "/tmp/test_config.XXXXXX";

@@ -16,7 +16,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "sim.h"
+#include "physics/sim.h"
 #include "test_support.h"
 #include "unit.h"
 

@@ -16,9 +16,9 @@
  * body particle off the faces: on W1 and WD under half_out, on WD only (W1 = 0) under w1. */
 #include <math.h>
 
-#include "boundary.h"
-#include "forces.h"
-#include "sim.h"
+#include "physics/boundary.h"
+#include "physics/forces.h"
+#include "physics/sim.h"
 #include "test_support.h"
 #include "unit.h"
 

@@ -16,7 +16,7 @@
 #include <math.h>
 #include <stdio.h>
 
-#include "kernel.h"
+#include "physics/kernel.h"
 #include "unit.h"
 
 struct row {

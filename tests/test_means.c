@@ -34,9 +34,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "means.h"
-#include "neighbours.h"
-#include "sim.h"
+#include "analysis/means.h"
+#include "physics/neighbours.h"
+#include "physics/sim.h"
 #include "test_support.h"
 #include "unit.h"
 

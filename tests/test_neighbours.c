@@ -26,8 +26,8 @@
 #include <omp.h>
 #endif
 
-#include "neighbours.h"
-#include "particles.h"
+#include "physics/neighbours.h"
+#include "physics/particles.h"
 #include "test_support.h"
 #include "unit.h"
 

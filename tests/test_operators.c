@@ -30,10 +30,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "kernel.h"
-#include "neighbours.h"
-#include "operators.h"
-#include "particles.h"
+#include "physics/kernel.h"
+#include "physics/neighbours.h"
+#include "physics/operators.h"
+#include "physics/particles.h"
 #include "unit.h"
 
 #define SIDE 41

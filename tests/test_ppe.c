@@ -14,8 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ppe.h"
-#include "sim.h"
+#include "physics/ppe.h"
+#include "physics/sim.h"
 #include "test_support.h"
 #include "unit.h"
 

@@ -19,9 +19,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "kernel.h"
-#include "neighbours.h"
-#include "particles.h"
+#include "physics/kernel.h"
+#include "physics/neighbours.h"
+#include "physics/particles.h"
 #include "remap.h"
 #include "test_support.h"
 #include "unit.h"

@@ -40,7 +40,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "stats.h"
+#include "analysis/stats.h"
 #include "unit.h"
 
 static const double pi = 3.14159265358979323846;

@@ -6,7 +6,7 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include "config.h"
+#include "case/config.h"
 
 /* splitmix64: a fixed, portable random sequence in [0, 1) */
 static inline double test_uniform01(uint64_t *state)

@@ -19,7 +19,7 @@
 #include <unistd.h>
 
 #include "unit.h"
-#include "wake.h"
+#include "analysis/wake.h"
 
 static void test_profiles(void)
 {

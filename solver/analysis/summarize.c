@@ -1,0 +1,128 @@
+/* summarize.c - force statistics into summary.json (see summarize.h, docs/statistics.md). */
+#include "analysis/summarize.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "case/config.h"
+#include "io/io.h"
+#include "analysis/stats.h"
+#include "io/summary.h"
+#include "analysis/wake.h"
+
+static const char *const stats_keys[] = {
+	"regime", "stats_flags", "stats_note", "avg_start_over_d_u", "avg_end_over_d_u",
+	"n_periods", "cd_mean", "cd_first_half", "cd_second_half", "cd_pressure_mean",
+	"cd_viscous_mean", "cl_rms", "cl_rms_filtered", "cl_filter_cutoff_f_d_over_u",
+	"st_zero_crossing", "st_welch", "shedding_start_over_d_u", "cd_slope_per_d_u",
+	"cl_rms_last_10_d_u", "cl_rms_last_10_d_u_filtered", "recirculation_length_over_d",
+	"cp_mean_face_a", "cp_mean_face_b",
+	"cp_mean_face_c", "cp_mean_face_d", "cp_reference_pa", NULL};
+
+static enum mps_status write_spectrum(const char *dir, const struct stats_spectrum *sp)
+{
+	char path[4096];
+	snprintf(path, sizeof path, "%s/lift_spectrum.csv", dir);
+	size_t cap = 64 + 48 * sp->n, len = 0;
+	char *buf = malloc(cap);
+	if (!buf)
+		return MPS_ERR_SYSTEM;
+	len += (size_t)snprintf(buf, cap, "f_d_over_u,psd_cl2_per_f\n");
+	for (size_t k = 0; k < sp->n; k++)
+		len += (size_t)snprintf(buf + len, cap - len, "%.9e,%.9e\n", sp->frequency[k],
+					sp->psd[k]);
+	enum mps_status rc = io_write_text_atomic(path, buf, len);
+	free(buf);
+	return rc;
+}
+
+enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
+{
+	char path[4096];
+	struct config c;
+	config_defaults(&c);
+	snprintf(path, sizeof path, "%s/config.ini", dir);
+	enum mps_status rc = config_load(&c, path, err);
+	if (rc == MPS_OK)
+		rc = config_finish(&c, err);
+	if (rc != MPS_OK)
+		return rc;
+	struct force_series fs = {0};
+	snprintf(path, sizeof path, "%s/forces.csv", dir);
+	if ((rc = stats_read_forces(path, &fs, err)) != MPS_OK)
+		return rc;
+	struct force_stats st;
+	memset(&st, 0, sizeof st);
+	rc = stats_analyse(&fs, c.d / c.u, NAN, &st);
+	force_series_free(&fs);
+	if (rc != MPS_OK) {
+		fprintf(err, "%s: %s\n", path, st.note);
+		force_stats_free(&st);
+		return rc;
+	}
+	if (st.spectrum.n && (rc = write_spectrum(dir, &st.spectrum)) != MPS_OK) {
+		force_stats_free(&st);
+		return rc;
+	}
+	if (!st.spectrum.n) { /* steady: a spectrum left by an earlier summary is stale */
+		snprintf(path, sizeof path, "%s/lift_spectrum.csv", dir);
+		if (remove(path) != 0 && errno != ENOENT)
+			fprintf(err, "%s: cannot remove the stale spectrum: %s\n", path,
+				strerror(errno));
+	}
+	struct summary j;
+	snprintf(path, sizeof path, "%s/summary.json", dir);
+	if ((rc = summary_load(&j, path, stats_keys)) != MPS_OK) {
+		force_stats_free(&st);
+		return rc;
+	}
+	summary_str(&j, "regime", stats_regime_name(st.regime));
+	summary_int(&j, "stats_flags", st.flags);
+	summary_str(&j, "stats_note", st.note);
+	summary_num(&j, "avg_start_over_d_u", st.avg_start_over_d_u);
+	summary_num(&j, "avg_end_over_d_u", st.avg_end_over_d_u);
+	summary_int(&j, "n_periods", (long long)st.n_periods);
+	summary_num(&j, "cd_mean", st.cd_mean);
+	summary_num(&j, "cd_first_half", st.cd_first_half);
+	summary_num(&j, "cd_second_half", st.cd_second_half);
+	summary_num(&j, "cd_pressure_mean", st.cd_pressure_mean);
+	summary_num(&j, "cd_viscous_mean", st.cd_viscous_mean);
+	summary_num(&j, "cl_rms", st.cl_rms);
+	summary_num(&j, "cl_rms_filtered", st.cl_rms_filtered);
+	summary_num(&j, "cl_filter_cutoff_f_d_over_u", st.filter_cutoff);
+	summary_num(&j, "st_zero_crossing", st.st_zero_crossing);
+	summary_num(&j, "st_welch", st.st_welch);
+	summary_num(&j, "shedding_start_over_d_u", st.shedding_start_over_d_u);
+	summary_num(&j, "cd_slope_per_d_u", st.cd_slope_per_d_u);
+	summary_num(&j, "cl_rms_last_10_d_u", st.cl_rms_last_10_d_u);
+	summary_num(&j, "cl_rms_last_10_d_u_filtered", st.cl_rms_last_10_d_u_filtered);
+	struct wake_stats w;
+	if (c.body != MPS_BODY_NONE &&
+	    wake_read(dir, (c.means_x_min - c.centre_x) / c.d, 0.5 * c.rho * c.u * c.u, &w, err) ==
+		    MPS_OK) {
+		summary_num(&j, "recirculation_length_over_d", w.recirculation_over_d);
+		static const char *const face_keys[4] = {"cp_mean_face_a", "cp_mean_face_b",
+							 "cp_mean_face_c", "cp_mean_face_d"};
+		for (int k = 0; k < 4; k++)
+			summary_num(&j, face_keys[k], w.cp_face[k]);
+		summary_num(&j, "cp_reference_pa", w.p_ref);
+		if (out)
+			fprintf(out, "%s: time means: L/D %.4g; mean Cp by face A %.4g, B %.4g, C %.4g, "
+				     "D %.4g\n",
+				dir, w.recirculation_over_d, w.cp_face[0], w.cp_face[1], w.cp_face[2],
+				w.cp_face[3]);
+	}
+	if (out)
+		fprintf(out, "%s: %s; window %.4g-%.4g D/U (%zu periods): Cd %.5g (halves %.5g, %.5g; "
+			     "pressure %.5g, viscous %.5g), Cl rms %.4g (filtered %.4g), St %.5g "
+			     "(zero crossings) / %.5g (Welch)%s%s\n",
+			dir, stats_regime_name(st.regime), st.avg_start_over_d_u, st.avg_end_over_d_u,
+			st.n_periods, st.cd_mean, st.cd_first_half, st.cd_second_half,
+			st.cd_pressure_mean, st.cd_viscous_mean, st.cl_rms, st.cl_rms_filtered,
+			st.st_zero_crossing, st.st_welch, st.note[0] ? "; " : "", st.note);
+	force_stats_free(&st);
+	return summary_write(&j, path);
+}

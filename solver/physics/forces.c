@@ -1,0 +1,47 @@
+/* forces.c - force on the body and Cd, Cl (see forces.h). */
+#include "physics/forces.h"
+
+#include <math.h>
+
+#include "physics/sim.h"
+
+const char forces_header[] =
+	"step,time_s,cd,cl,cd_pressure,cd_viscous,cl_pressure,cl_viscous,fx_n_per_m,fy_n_per_m\n";
+
+void forces_compute(const struct sim *s, struct forces *f)
+{
+	const struct particles *p = s->p;
+	const struct config *c = &s->cfg;
+	const double half = s->geo.body_half, dx = s->geo.dx, tol = 1e-6 * dx;
+	/* a corner's share of each face: dx/2 with the faces through the W1 centres; dx with
+	 * them dx/2 outside (each of a face's D/dx W1 particles then stands for dx of it) */
+	const double ds_corner = s->geo.body_gap > 0.0 ? dx : 0.5 * dx;
+	double fxp = 0.0, fyp = 0.0, fxv = 0.0, fyv = 0.0;
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] == MPS_FLUID) {
+			fxv -= s->fvx[i], fyv -= s->fvy[i];
+			continue;
+		}
+		if (p->type[i] != MPS_WALL1 || p->wall[i] != MPS_WALL_BODY)
+			continue;
+		double rx = p->x[i] - c->centre_x, ry = p->y[i] - c->centre_y;
+		int onx = fabs(fabs(rx) - half) < tol, ony = fabs(fabs(ry) - half) < tol;
+		double ds = (onx && ony) ? ds_corner : dx;
+		if (onx)
+			fxp -= p->p[i] * (rx > 0 ? 1.0 : -1.0) * ds;
+		if (ony)
+			fyp -= p->p[i] * (ry > 0 ? 1.0 : -1.0) * ds;
+	}
+	const double m = c->rho * dx * dx;
+	fxv *= m, fyv *= m;
+	const double q = 0.5 * c->rho * c->u * c->u * c->d;
+	f->fx_p = fxp, f->fy_p = fyp, f->fx_v = fxv, f->fy_v = fyv;
+	f->cd_p = fxp / q, f->cd_v = fxv / q, f->cl_p = fyp / q, f->cl_v = fyv / q;
+	f->cd = f->cd_p + f->cd_v, f->cl = f->cl_p + f->cl_v;
+}
+
+void forces_row(FILE *f, long step, double time_s, const struct forces *fo)
+{
+	fprintf(f, "%ld,%.10g,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e\n", step, time_s, fo->cd,
+		fo->cl, fo->cd_p, fo->cd_v, fo->cl_p, fo->cl_v, fo->fx_p + fo->fx_v, fo->fy_p + fo->fy_v);
+}

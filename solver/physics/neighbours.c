@@ -1,0 +1,250 @@
+/* neighbours.c - cell grid (counting sort) and fixed-slot neighbour lists. */
+#include "physics/neighbours.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
+				  size_t max_per, struct neighbours **out)
+{
+	struct neighbours *nb = calloc(1, sizeof *nb);
+	if (!nb)
+		return MPS_ERR_SYSTEM;
+	nb->box = *box;
+	nb->cutoff = cutoff;
+	nb->ncx = (int)floor(box->lx / cutoff);
+	nb->ncy = (int)floor(box->ly / cutoff);
+	if (nb->ncx < 1)
+		nb->ncx = 1;
+	if (nb->ncy < 1)
+		nb->ncy = 1;
+	/* Periodic directions need three cells for the 3x3 scan to see each image once. */
+	if ((box->periodic_x && nb->ncx < 3) || (box->periodic_y && nb->ncy < 3)) {
+		free(nb);
+		return MPS_ERR_INPUT;
+	}
+	nb->cell = fmax(box->lx / nb->ncx, box->ly / nb->ncy);
+	nb->capacity = capacity;
+	nb->max_per = max_per;
+	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
+	nb->cell_start = calloc(ncell + 1, sizeof(uint32_t));
+	nb->cell_items = calloc(capacity + 1, sizeof(uint32_t));
+	nb->cell_of = calloc(capacity + 1, sizeof(uint32_t));
+	nb->count = calloc(capacity + 1, sizeof(uint32_t));
+	nb->inner = calloc(capacity + 1, sizeof(uint32_t));
+	nb->cell_x = calloc(capacity + 1, sizeof(double));
+	nb->cell_y = calloc(capacity + 1, sizeof(double));
+	nb->list = calloc(capacity * max_per + 1, sizeof(uint32_t));
+	nb->inner_cutoff = cutoff, nb->inner_radius = 0.0;
+	if (!nb->cell_start || !nb->cell_items || !nb->cell_of || !nb->count || !nb->inner ||
+	    !nb->list || !nb->cell_x || !nb->cell_y) {
+		neighbours_destroy(&nb);
+		return MPS_ERR_SYSTEM;
+	}
+	*out = nb;
+	return MPS_OK;
+}
+
+void neighbours_destroy(struct neighbours **pnb)
+{
+	if (!pnb || !*pnb)
+		return;
+	struct neighbours *nb = *pnb;
+	free(nb->cell_start), free(nb->cell_items), free(nb->cell_of), free(nb->count), free(nb->inner);
+	free(nb->cell_x), free(nb->cell_y);
+	free(nb->list), free(nb);
+	*pnb = NULL;
+}
+
+static int cell_coord(double v, double v0, double cellw, int n, int periodic)
+{
+	int c = (int)floor((v - v0) / cellw);
+	if (periodic) {
+		c %= n;
+		if (c < 0)
+			c += n;
+	} else if (c < 0) {
+		c = 0;
+	} else if (c >= n) {
+		c = n - 1;
+	}
+	return c;
+}
+
+/* Cell widths: the grid covers lx, ly exactly in periodic directions. */
+static double cell_w(const struct neighbours *nb, int axis)
+{
+	return axis == 0 ? nb->box.lx / nb->ncx : nb->box.ly / nb->ncy;
+}
+
+/* cell_of[] for every slot (UINT32_MAX for ghosts) and cell_start[] as the start of each
+ * cell's run in a stable counting sort; returns the number of active particles. */
+static size_t bin(struct neighbours *nb, const struct particles *p)
+{
+	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy, active = 0;
+	double wx = cell_w(nb, 0), wy = cell_w(nb, 1);
+	assert(p->count <= nb->capacity);
+	for (size_t c = 0; c <= ncell; c++)
+		nb->cell_start[c] = 0;
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] == MPS_GHOST) {
+			nb->cell_of[i] = UINT32_MAX;
+			continue;
+		}
+		int cx = cell_coord(p->x[i], nb->box.x0, wx, nb->ncx, nb->box.periodic_x);
+		int cy = cell_coord(p->y[i], nb->box.y0, wy, nb->ncy, nb->box.periodic_y);
+		uint32_t c = (uint32_t)cy * (uint32_t)nb->ncx + (uint32_t)cx;
+		nb->cell_of[i] = c;
+		nb->cell_start[c + 1]++;
+		active++;
+	}
+	for (size_t c = 0; c < ncell; c++)
+		nb->cell_start[c + 1] += nb->cell_start[c];
+	return active;
+}
+
+void neighbours_cell_order(struct neighbours *nb, const struct particles *p, uint32_t *perm)
+{
+	size_t ghost = bin(nb, p);
+	for (size_t i = 0; i < p->count; i++) {
+		uint32_t c = nb->cell_of[i];
+		perm[c == UINT32_MAX ? ghost++ : nb->cell_start[c]++] = (uint32_t)i;
+	}
+}
+
+void neighbours_split(struct neighbours *nb, double inner_cutoff, double inner_radius)
+{
+	assert(inner_radius <= inner_cutoff && inner_cutoff <= nb->cutoff);
+	nb->inner_cutoff = inner_cutoff, nb->inner_radius = inner_radius;
+}
+
+enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p, size_t *worst)
+{
+	size_t ncell = (size_t)nb->ncx * (size_t)nb->ncy;
+	bin(nb, p);
+	/* Stable counting sort: items of a cell in increasing slot order. */
+	for (size_t i = 0; i < p->count; i++) {
+		uint32_t c = nb->cell_of[i];
+		if (c != UINT32_MAX)
+			nb->cell_items[nb->cell_start[c]++] = (uint32_t)i;
+	}
+	for (size_t c = ncell; c > 0; c--)
+		nb->cell_start[c] = nb->cell_start[c - 1];
+	nb->cell_start[0] = 0;
+
+	/* positions in cell order: the candidate scan below reads them contiguously */
+	for (size_t q = 0; q < nb->cell_start[ncell]; q++) {
+		uint32_t j = nb->cell_items[q];
+		nb->cell_x[q] = p->x[j], nb->cell_y[q] = p->y[j];
+	}
+
+	const double rc2 = nb->cutoff * nb->cutoff, ri2 = nb->inner_cutoff * nb->inner_cutoff;
+	const uint32_t max_per = (uint32_t)nb->max_per;
+	const int px = nb->box.periodic_x, py = nb->box.periodic_y, ncx = nb->ncx, ncy = nb->ncy;
+	const double lx = nb->box.lx, ly = nb->box.ly;
+	const uint32_t *cs = nb->cell_start, *items = nb->cell_items;
+	const double *sx = nb->cell_x, *sy = nb->cell_y;
+	long overflow = -1;
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		uint32_t c = nb->cell_of[i];
+		uint32_t k = 0, in = 0; /* all partners, inner ones (written from the front) */
+		if (c != UINT32_MAX) {
+			int cx = (int)(c % (uint32_t)ncx), cy = (int)(c / (uint32_t)ncx);
+			uint32_t *li = nb->list + i * nb->max_per;
+			const double xi = p->x[i], yi = p->y[i];
+			for (int oy = -1; oy <= 1; oy++) {
+				int yy = cy + oy;
+				if (py)
+					yy = (yy + ncy) % ncy;
+				else if (yy < 0 || yy >= ncy)
+					continue;
+				/* the row's cells cx-1 .. cx+1 are one run of items, unless a periodic
+				 * x wraps (then one run per cell) */
+				int wrap = px && (cx == 0 || cx == ncx - 1);
+				int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < ncx ? cx + 1 : ncx - 1;
+				for (int seg = wrap ? -1 : 0; seg <= (wrap ? 1 : 0); seg++) {
+					int a = wrap ? (cx + seg + ncx) % ncx : x0, b = wrap ? a : x1;
+					uint32_t row = (uint32_t)yy * (uint32_t)ncx;
+					for (uint32_t q = cs[row + (uint32_t)a]; q < cs[row + (uint32_t)b + 1]; q++) {
+						double dx = sx[q] - xi, dy = sy[q] - yi;
+						if (px)
+							dx -= dx > 0.5 * lx ? lx : dx < -0.5 * lx ? -lx : 0.0;
+						if (py)
+							dy -= dy > 0.5 * ly ? ly : dy < -0.5 * ly ? -ly : 0.0;
+						double r2 = dx * dx + dy * dy;
+						uint32_t j = items[q];
+						if (r2 < rc2 && j != i) {
+							/* outer partners from the back of the slots */
+							if (k < max_per)
+								li[r2 < ri2 ? in : max_per - 1 - (k - in)] = j;
+							in += r2 < ri2;
+							k++;
+						}
+					}
+				}
+			}
+			if (k > max_per) {
+#pragma omp critical(mps_nb_overflow)
+				if (overflow < 0 || (long)i < overflow)
+					overflow = (long)i;
+				k = max_per, in = in < max_per ? in : max_per;
+			} else {
+				/* the outer partners (at the back, reversed): into scan order, then
+				 * after the inner ones (the two ranges may overlap) */
+				uint32_t *o = li + max_per - (k - in);
+				for (uint32_t a = 0, b = k - in; b > a + 1; a++, b--) {
+					uint32_t t = o[a];
+					o[a] = o[b - 1], o[b - 1] = t;
+				}
+				memmove(li + in, o, (k - in) * sizeof *li);
+			}
+		}
+		nb->count[i] = k, nb->inner[i] = in;
+	}
+	if (overflow >= 0) {
+		if (worst)
+			*worst = (size_t)overflow;
+		return MPS_ERR_CAPACITY;
+	}
+	return MPS_OK;
+}
+
+size_t neighbours_query(const struct neighbours *nb, const struct particles *p, double x,
+			double y, double radius, uint32_t *out, size_t cap)
+{
+	double wx = cell_w(nb, 0), wy = cell_w(nb, 1);
+	assert(radius <= nb->cutoff);
+	int cx = cell_coord(x, nb->box.x0, wx, nb->ncx, nb->box.periodic_x);
+	int cy = cell_coord(y, nb->box.y0, wy, nb->ncy, nb->box.periodic_y);
+	size_t k = 0;
+	double r2 = radius * radius;
+	for (int oy = -1; oy <= 1; oy++) {
+		int yy = cy + oy;
+		if (nb->box.periodic_y)
+			yy = (yy + nb->ncy) % nb->ncy;
+		else if (yy < 0 || yy >= nb->ncy)
+			continue;
+		for (int ox = -1; ox <= 1; ox++) {
+			int xx = cx + ox;
+			if (nb->box.periodic_x)
+				xx = (xx + nb->ncx) % nb->ncx;
+			else if (xx < 0 || xx >= nb->ncx)
+				continue;
+			uint32_t cc = (uint32_t)yy * (uint32_t)nb->ncx + (uint32_t)xx;
+			for (uint32_t s = nb->cell_start[cc]; s < nb->cell_start[cc + 1]; s++) {
+				uint32_t j = nb->cell_items[s];
+				double dx, dy;
+				box_sep(&nb->box, p->x[j] - x, p->y[j] - y, &dx, &dy);
+				if (dx * dx + dy * dy < r2) {
+					if (k < cap)
+						out[k] = j;
+					k++;
+				}
+			}
+		}
+	}
+	return k;
+}

@@ -1,0 +1,104 @@
+/* neighbours.h - cell grid and per-particle neighbour lists.
+ *
+ * Step 0 of the design note: a bucket grid with cells no smaller than the cut-off, then for
+ * every active (non-ghost) particle the list of active particles within the cut-off
+ * (re_max plus a skin, so that lists built at r^n serve the operators at r*). Lists are
+ * stored in fixed slots of max_per entries per particle; a particle with more neighbours is
+ * MPS_ERR_CAPACITY (clustering), never silent truncation. Each list is in cell-scan order,
+ * so results are the same whatever the thread count. Periodic directions use the minimum
+ * image.
+ *
+ * Two radii share one list: after neighbours_split(), every list holds first the partners
+ * within the inner cut-off (inner[i] of them), then the rest, each part in cell-scan order.
+ * The operators of the short radii (number density, gradient, divergence: re = 2.1 dx
+ * against the Laplacian's 3.1 dx) then visit a third of the pairs; their sums see the same
+ * non-zero terms in the same order as over the whole list, so they are unchanged to the
+ * bit. */
+#ifndef MPS_NEIGHBOURS_H
+#define MPS_NEIGHBOURS_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "physics/particles.h"
+#include "base/status.h"
+
+/* The box that positions live in: periodic lengths where periodic. */
+struct box {
+	int periodic_x, periodic_y;
+	double x0, y0; /* lower-left corner of the cell grid (m) */
+	double lx, ly; /* extent of the cell grid (m); the period where periodic */
+};
+
+/* Separation r_j - r_i under the minimum-image rule. */
+static inline void box_sep(const struct box *b, double dx, double dy, double *ox, double *oy)
+{
+	if (b->periodic_x) {
+		if (dx > 0.5 * b->lx)
+			dx -= b->lx;
+		else if (dx < -0.5 * b->lx)
+			dx += b->lx;
+	}
+	if (b->periodic_y) {
+		if (dy > 0.5 * b->ly)
+			dy -= b->ly;
+		else if (dy < -0.5 * b->ly)
+			dy += b->ly;
+	}
+	*ox = dx, *oy = dy;
+}
+
+struct neighbours {
+	struct box box;
+	double cutoff;       /* m */
+	double cell;         /* m, cell side >= cutoff */
+	int ncx, ncy;        /* cells per direction */
+	size_t capacity;     /* particles */
+	size_t max_per;      /* list slots per particle */
+	uint32_t *cell_start; /* ncx*ncy + 1 */
+	uint32_t *cell_items; /* capacity */
+	uint32_t *cell_of;    /* capacity: cell of each particle, UINT32_MAX for ghosts */
+	double *cell_x, *cell_y; /* capacity: positions in cell_items order (last build) */
+	uint32_t *count;      /* capacity: neighbours of i */
+	uint32_t *inner;      /* capacity: of those, within inner_cutoff (listed first) */
+	double inner_cutoff;  /* m; = cutoff until neighbours_split */
+	double inner_radius;  /* m: the largest operator radius the inner part serves */
+	uint32_t *list;       /* capacity * max_per */
+};
+
+enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
+				  size_t max_per, struct neighbours **out) MPS_MUST_CHECK;
+void neighbours_destroy(struct neighbours **nb);
+
+/* Lists built from now on put partners within inner_cutoff first; an operator radius up to
+ * inner_radius (= inner_cutoff minus the same skin as the whole list's) may use only them.
+ * Requires inner_radius <= inner_cutoff <= cutoff. */
+void neighbours_split(struct neighbours *nb, double inner_cutoff, double inner_radius);
+
+/* Rebuild the grid and every list from the current positions. On MPS_ERR_CAPACITY,
+ * *worst receives the slot of a particle with too many neighbours. */
+enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p,
+				 size_t *worst) MPS_MUST_CHECK;
+
+/* The cell order of the particles at their current positions: perm[k] = the slot that goes
+ * to slot k, cells in the grid's row-major order (y rows of x cells), slots ascending
+ * inside a cell, ghosts last. Uses the grid's own arrays as scratch: the lists and grid are
+ * invalid until the next neighbours_build. */
+void neighbours_cell_order(struct neighbours *nb, const struct particles *p, uint32_t *perm);
+
+/* Active particles within radius of (x, y) (radius <= cutoff), using the grid of the last
+ * build; at most cap are written to out; returns how many there are. */
+size_t neighbours_query(const struct neighbours *nb, const struct particles *p, double x,
+			double y, double radius, uint32_t *out, size_t cap);
+
+static inline const uint32_t *neighbours_of(const struct neighbours *nb, size_t i)
+{
+	return nb->list + i * nb->max_per;
+}
+
+/* How many entries of i's list an operator of this radius must visit. */
+static inline uint32_t neighbours_span(const struct neighbours *nb, size_t i, double radius)
+{
+	return radius <= nb->inner_radius ? nb->inner[i] : nb->count[i];
+}
+
+#endif

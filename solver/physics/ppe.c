@@ -1,0 +1,555 @@
+/* ppe.c - PPE assembly (CSR), preconditioned CG (Jacobi or IC(0)) and CHOLMOD.
+ *
+ * Reductions (dot products) are summed over fixed chunks of the index range in a fixed
+ * order, so results do not depend on the thread count or scheduling. */
+#include "physics/ppe.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <suitesparse/cholmod.h>
+#include <time.h>
+
+#include "physics/amg.h"
+#include "physics/csr.h"
+#include "physics/kernel.h"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#define CHUNK 4096
+
+struct ppe {
+	size_t capacity, max_per;
+	enum mps_ppe_solver solver;
+	double tol;
+	int max_iter;
+	struct ppe_csr a;
+	uint32_t *row_of;  /* particle -> unknown (UINT32_MAX if none) */
+	double *x, *r, *z, *d, *q, *inv_diag, *partial;
+	/* IC(0) factor: lower triangle (diagonal last in each row) with A's pattern */
+	uint32_t *l_start, *l_col;
+	double *l_val;
+	int singular;
+	struct amg *amg;   /* aggregation AMG (cg_amg only) */
+	uint32_t *row_col; /* per thread, max_per + 1: a row being assembled, before sorting */
+	double *row_val;
+	int nthreads;
+	cholmod_common cm;
+	int cm_started;
+	/* CHOLMOD: the factor of the last solve, reused (numeric refactorisation only) while the
+	 * lower-triangle pattern stays the same; the counts say how often that happened */
+	cholmod_factor *factor;
+	cholmod_sparse *pattern;
+	long direct_solves, symbolic_reused;
+	double analyze_s, factorize_s;
+};
+
+static double now_s(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+enum mps_status ppe_create(size_t capacity, size_t max_per, enum mps_ppe_solver solver,
+			   double tol, int max_iter, struct ppe **out)
+{
+	struct ppe *s = calloc(1, sizeof *s);
+	if (!s)
+		return MPS_ERR_SYSTEM;
+	size_t cap = capacity ? capacity : 1, nnz = cap * (max_per + 1);
+	s->capacity = capacity, s->max_per = max_per, s->solver = solver;
+	s->tol = tol, s->max_iter = max_iter;
+	s->a.row_start = calloc(cap + 1, sizeof(uint32_t));
+	s->a.col = calloc(nnz, sizeof(uint32_t));
+	s->a.val = calloc(nnz, sizeof(double));
+	s->a.b = calloc(cap, sizeof(double));
+	s->a.particle = calloc(cap, sizeof(uint32_t));
+	s->row_of = calloc(cap, sizeof(uint32_t));
+	double **vecs[] = {&s->x, &s->r, &s->z, &s->d, &s->q, &s->inv_diag};
+	int ok = s->a.row_start && s->a.col && s->a.val && s->a.b && s->a.particle && s->row_of;
+	for (size_t k = 0; k < sizeof vecs / sizeof vecs[0]; k++)
+		ok = ok && (*vecs[k] = calloc(cap, sizeof(double)));
+	ok = ok && (s->partial = calloc(cap / CHUNK + 2, sizeof(double)));
+#ifdef _OPENMP
+	s->nthreads = omp_get_max_threads();
+#else
+	s->nthreads = 1;
+#endif
+	ok = ok && (s->row_col = calloc((size_t)s->nthreads * (max_per + 1), sizeof(uint32_t))) &&
+	     (s->row_val = calloc((size_t)s->nthreads * (max_per + 1), sizeof(double)));
+	if (ok && solver == MPS_PPE_CG_IC0) {
+		s->l_start = calloc(cap + 1, sizeof(uint32_t));
+		s->l_col = calloc(nnz, sizeof(uint32_t));
+		s->l_val = calloc(nnz, sizeof(double));
+		ok = s->l_start && s->l_col && s->l_val;
+	}
+	if (ok && solver == MPS_PPE_CG_AMG && amg_create(cap, nnz, &s->amg) != MPS_OK)
+		ok = 0;
+	if (!ok) {
+		ppe_destroy(&s);
+		return MPS_ERR_SYSTEM;
+	}
+	*out = s;
+	return MPS_OK;
+}
+
+void ppe_destroy(struct ppe **ps)
+{
+	if (!ps || !*ps)
+		return;
+	struct ppe *s = *ps;
+	free(s->a.row_start), free(s->a.col), free(s->a.val), free(s->a.b), free(s->a.particle);
+	free(s->row_of), free(s->x), free(s->r), free(s->z), free(s->d), free(s->q);
+	free(s->inv_diag), free(s->partial), free(s->l_start), free(s->l_col), free(s->l_val);
+	free(s->row_col), free(s->row_val);
+	amg_destroy(&s->amg);
+	if (s->cm_started) {
+		cholmod_free_factor(&s->factor, &s->cm);
+		cholmod_free_sparse(&s->pattern, &s->cm);
+		cholmod_finish(&s->cm);
+	}
+	free(s);
+	*ps = NULL;
+}
+
+const struct ppe_csr *ppe_system(const struct ppe *ppe) { return &ppe->a; }
+
+void ppe_get_direct_counts(const struct ppe *ppe, struct ppe_direct_counts *out)
+{
+	out->solves = ppe->direct_solves, out->symbolic_reused = ppe->symbolic_reused;
+	out->analyze_s = ppe->analyze_s, out->factorize_s = ppe->factorize_s;
+}
+
+/* ---- deterministic vector kernels ---- */
+
+static double dot(struct ppe *s, const double *a, const double *b, size_t n)
+{
+	size_t nch = (n + CHUNK - 1) / CHUNK;
+#pragma omp parallel for schedule(static)
+	for (size_t c = 0; c < nch; c++) {
+		size_t lo = c * CHUNK, hi = lo + CHUNK < n ? lo + CHUNK : n;
+		double t = 0.0;
+		for (size_t i = lo; i < hi; i++)
+			t += a[i] * b[i];
+		s->partial[c] = t;
+	}
+	double t = 0.0;
+	for (size_t c = 0; c < nch; c++)
+		t += s->partial[c];
+	return t;
+}
+
+static double sum(struct ppe *s, const double *a, size_t n)
+{
+	size_t nch = (n + CHUNK - 1) / CHUNK;
+#pragma omp parallel for schedule(static)
+	for (size_t c = 0; c < nch; c++) {
+		size_t lo = c * CHUNK, hi = lo + CHUNK < n ? lo + CHUNK : n;
+		double t = 0.0;
+		for (size_t i = lo; i < hi; i++)
+			t += a[i];
+		s->partial[c] = t;
+	}
+	double t = 0.0;
+	for (size_t c = 0; c < nch; c++)
+		t += s->partial[c];
+	return t;
+}
+
+static void spmv(const struct ppe_csr *a, const double *x, double *y)
+{
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < a->n; i++) {
+		y[i] = csr_dot(a->val, a->col, x, a->row_start[i], a->row_start[i + 1]);
+	}
+}
+
+/* ---- assembly ---- */
+
+/* Insertion sort of (col, val) by col: fast on the nearly sorted runs of a row. */
+static void sort_run(uint32_t *col, double *val, uint32_t n)
+{
+	for (uint32_t u = 1; u < n; u++) {
+		uint32_t cu = col[u], w = u;
+		double vu = val[u];
+		for (; w > 0 && col[w - 1] > cu; w--)
+			col[w] = col[w - 1], val[w] = val[w - 1];
+		col[w] = cu, val[w] = vu;
+	}
+}
+
+/* Merge the ascending runs [0, mid) and [mid, n) of (col, val) into (oc, ov). */
+static void merge_runs(const uint32_t *col, const double *val, uint32_t mid, uint32_t n,
+		       uint32_t *oc, double *ov)
+{
+	uint32_t a = 0, b = mid, o = 0;
+	while (a < mid && b < n)
+		if (col[b] < col[a])
+			oc[o] = col[b], ov[o++] = val[b++];
+		else
+			oc[o] = col[a], ov[o++] = val[a++];
+	for (; a < mid; a++)
+		oc[o] = col[a], ov[o++] = val[a];
+	for (; b < n; b++)
+		oc[o] = col[b], ov[o++] = val[b];
+}
+
+static void assemble(struct ppe *s, const struct particles *p, const struct neighbours *nb,
+		     double re_l, double coef, const uint8_t *role, const double *source,
+		     double p_out, double eps_rel)
+{
+	struct ppe_csr *a = &s->a;
+	size_t n = 0;
+	for (size_t i = 0; i < p->count; i++) {
+		if (role[i] == PPE_UNKNOWN) {
+			s->row_of[i] = (uint32_t)n;
+			a->particle[n++] = (uint32_t)i;
+		} else {
+			s->row_of[i] = UINT32_MAX;
+		}
+	}
+	a->n = n;
+	const double re2 = re_l * re_l;
+	a->row_start[0] = 0;
+#pragma omp parallel for schedule(static)
+	for (size_t r = 0; r < n; r++) {
+		size_t i = a->particle[r];
+		const uint32_t *li = neighbours_of(nb, i);
+		uint32_t c = 1;
+		for (uint32_t k = 0, e = neighbours_span(nb, i, re_l); k < e; k++) {
+			uint32_t j = li[k];
+			if (role[j] != PPE_UNKNOWN)
+				continue;
+			double dx, dy;
+			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+			c += dx * dx + dy * dy < re2;
+		}
+		a->row_start[r + 1] = c;
+	}
+	for (size_t r = 0; r < n; r++)
+		a->row_start[r + 1] += a->row_start[r];
+	a->nnz = n ? a->row_start[n] : 0;
+	int dirichlet = 0;
+#pragma omp parallel reduction(| : dirichlet) num_threads(s->nthreads)
+	{
+#ifdef _OPENMP
+		size_t t = (size_t)omp_get_thread_num();
+#else
+		size_t t = 0;
+#endif
+		uint32_t *rc = s->row_col + t * (s->max_per + 1);
+		double *rv = s->row_val + t * (s->max_per + 1);
+#pragma omp for schedule(static)
+		for (size_t r = 0; r < n; r++) {
+			size_t i = a->particle[r];
+			const uint32_t *li = neighbours_of(nb, i);
+			/* row r in list order: the diagonal, then the inner part's unknowns (up to
+			 * m_in), then the outer part's; each run is nearly ascending (the lists are
+			 * in cell order, and so are the particles after a reorder) */
+			const uint32_t e = neighbours_span(nb, i, re_l), k_in = nb->inner[i];
+			uint32_t m = 1, m_in = 1;
+			double diag = 0.0, rhs = source[i];
+			for (uint32_t k = 0; k < e; k++) {
+				uint32_t j = li[k];
+				if (k == k_in)
+					m_in = m;
+				if (role[j] == PPE_NONE)
+					continue;
+				double dx, dy;
+				box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
+				double r2 = dx * dx + dy * dy;
+				if (r2 >= re2)
+					continue;
+				double aij = coef * kernel_w(sqrt(r2), re_l);
+				diag += aij;
+				if (role[j] == PPE_UNKNOWN) {
+					rc[m] = s->row_of[j];
+					rv[m++] = -aij;
+				} else {
+					rhs += aij * p_out;
+					dirichlet = 1;
+				}
+			}
+			if (k_in >= e) /* the loop did not reach an outer part */
+				m_in = m;
+			if (eps_rel > 0.0) {
+				diag *= 1.0 + eps_rel;
+				dirichlet = 1;
+			}
+			rc[0] = (uint32_t)r;
+			rv[0] = diag;
+			sort_run(rc, rv, m_in);
+			sort_run(rc + m_in, rv + m_in, m - m_in);
+			merge_runs(rc, rv, m_in, m, a->col + a->row_start[r], a->val + a->row_start[r]);
+			a->b[r] = rhs;
+		}
+	}
+	s->singular = n > 0 && !dirichlet;
+}
+
+/* ---- preconditioners ---- */
+
+static void ic0_factor(struct ppe *s)
+{
+	const struct ppe_csr *a = &s->a;
+	uint32_t m = 0;
+	for (size_t i = 0; i < a->n; i++) {
+		s->l_start[i] = m;
+		for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1] && a->col[k] <= i; k++) {
+			s->l_col[m] = a->col[k];
+			s->l_val[m++] = a->val[k];
+		}
+	}
+	s->l_start[a->n] = m;
+	for (size_t i = 0; i < a->n; i++) {
+		uint32_t lo = s->l_start[i], hi = s->l_start[i + 1] - 1; /* hi: the diagonal */
+		for (uint32_t k = lo; k < hi; k++) {
+			uint32_t kc = s->l_col[k];
+			double t = s->l_val[k];
+			/* sparse dot of row i (cols < kc) and row kc (cols < kc) */
+			uint32_t p1 = lo, p2 = s->l_start[kc], e2 = s->l_start[kc + 1] - 1;
+			while (p1 < k && p2 < e2) {
+				if (s->l_col[p1] == s->l_col[p2])
+					t -= s->l_val[p1++] * s->l_val[p2++];
+				else if (s->l_col[p1] < s->l_col[p2])
+					p1++;
+				else
+					p2++;
+			}
+			s->l_val[k] = t / s->l_val[e2];
+		}
+		double dii = s->l_val[hi];
+		for (uint32_t k = lo; k < hi; k++)
+			dii -= s->l_val[k] * s->l_val[k];
+		/* IC(0) exists for an M-matrix; guard the singular (all-Neumann) last pivot */
+		s->l_val[hi] = dii > 1e-12 * s->l_val[hi] ? sqrt(dii) : sqrt(s->l_val[hi]);
+	}
+}
+
+static void ic0_apply(const struct ppe *s, size_t n, const double *r, double *z)
+{
+	for (size_t i = 0; i < n; i++) {
+		double t = r[i];
+		uint32_t hi = s->l_start[i + 1] - 1;
+		for (uint32_t k = s->l_start[i]; k < hi; k++)
+			t -= s->l_val[k] * z[s->l_col[k]];
+		z[i] = t / s->l_val[hi];
+	}
+	for (size_t i = n; i-- > 0;) {
+		uint32_t hi = s->l_start[i + 1] - 1;
+		z[i] /= s->l_val[hi];
+		double zi = z[i];
+		for (uint32_t k = s->l_start[i]; k < hi; k++)
+			z[s->l_col[k]] -= s->l_val[k] * zi;
+	}
+}
+
+static void precondition(struct ppe *s, enum mps_ppe_solver m, const double *r, double *z)
+{
+	size_t n = s->a.n;
+	if (m == MPS_PPE_CG_IC0) {
+		ic0_apply(s, n, r, z);
+	} else if (m == MPS_PPE_CG_AMG) {
+		amg_apply(s->amg, r, z);
+	} else {
+#pragma omp parallel for schedule(static)
+		for (size_t i = 0; i < n; i++)
+			z[i] = s->inv_diag[i] * r[i];
+	}
+}
+
+/* ---- solvers ---- */
+
+static void remove_mean(struct ppe *s, double *v, size_t n)
+{
+	double mean = sum(s, v, n) / (double)n;
+	for (size_t i = 0; i < n; i++)
+		v[i] -= mean;
+}
+
+static void cg(struct ppe *s, enum mps_ppe_solver m, double *x, struct ppe_stats *st)
+{
+	const struct ppe_csr *a = &s->a;
+	size_t n = a->n;
+	double bnorm = sqrt(dot(s, a->b, a->b, n));
+	st->iterations = 0;
+	if (bnorm == 0.0) {
+		memset(x, 0, n * sizeof *x);
+		st->residual = 0.0, st->converged = 1;
+		return;
+	}
+	if (m == MPS_PPE_CG_IC0) {
+		ic0_factor(s);
+	} else if (m == MPS_PPE_CG_AMG) {
+		if (amg_setup(s->amg, n, a->row_start, a->col, a->val) != MPS_OK) {
+			st->residual = HUGE_VAL, st->converged = 0;
+			return;
+		}
+	} else {
+		for (size_t i = 0; i < n; i++)
+			for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++)
+				if (a->col[k] == i)
+					s->inv_diag[i] = 1.0 / a->val[k];
+	}
+	spmv(a, x, s->q);
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < n; i++)
+		s->r[i] = a->b[i] - s->q[i];
+	precondition(s, m, s->r, s->z);
+	memcpy(s->d, s->z, n * sizeof(double));
+	double rz = dot(s, s->r, s->z, n);
+	double rnorm = sqrt(dot(s, s->r, s->r, n));
+	int it = 0;
+	while (rnorm > s->tol * bnorm && it < s->max_iter) {
+		spmv(a, s->d, s->q);
+		double alpha = rz / dot(s, s->d, s->q, n);
+#pragma omp parallel for schedule(static)
+		for (size_t i = 0; i < n; i++) {
+			x[i] += alpha * s->d[i];
+			s->r[i] -= alpha * s->q[i];
+		}
+		precondition(s, m, s->r, s->z);
+		double rz_new = dot(s, s->r, s->z, n);
+		double beta = rz_new / rz;
+		rz = rz_new;
+#pragma omp parallel for schedule(static)
+		for (size_t i = 0; i < n; i++)
+			s->d[i] = s->z[i] + beta * s->d[i];
+		rnorm = sqrt(dot(s, s->r, s->r, n));
+		it++;
+	}
+	/* the true residual, not the recursive one */
+	spmv(a, x, s->q);
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < n; i++)
+		s->r[i] = a->b[i] - s->q[i];
+	st->iterations = it;
+	st->residual = sqrt(dot(s, s->r, s->r, n)) / bnorm;
+	st->converged = st->residual <= 10.0 * s->tol;
+}
+
+static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
+{
+	const struct ppe_csr *a = &s->a;
+	size_t n = a->n;
+	st->iterations = 0;
+	if (!s->cm_started) {
+		cholmod_start(&s->cm);
+		s->cm.print = 0;
+		s->cm_started = 1;
+	}
+	size_t nnz = 0;
+	for (size_t i = 0; i < n; i++)
+		for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++)
+			nnz += a->col[k] <= i;
+	/* CSR lower triangle = CSC upper triangle (stype +1). A singular system is pinned at
+	 * unknown 0 (its row and column replaced by the identity). */
+	cholmod_sparse *m = cholmod_allocate_sparse(n, n, nnz, 1, 1, 1, CHOLMOD_REAL, &s->cm);
+	cholmod_dense *b = cholmod_zeros(n, 1, CHOLMOD_REAL, &s->cm);
+	if (!m || !b) {
+		cholmod_free_sparse(&m, &s->cm);
+		cholmod_free_dense(&b, &s->cm);
+		return MPS_ERR_SYSTEM;
+	}
+	int *mp = m->p, *mi = m->i;
+	double *mx = m->x, *bx = b->x;
+	size_t e = 0;
+	for (size_t i = 0; i < n; i++) {
+		mp[i] = (int)e;
+		for (uint32_t k = a->row_start[i]; k < a->row_start[i + 1]; k++) {
+			uint32_t j = a->col[k];
+			if (j > i || (s->singular && (i == 0 || j == 0) && i != j))
+				continue;
+			mi[e] = (int)j;
+			mx[e++] = (s->singular && i == 0) ? 1.0 : a->val[k];
+		}
+		bx[i] = (s->singular && i == 0) ? 0.0 : a->b[i];
+	}
+	mp[n] = (int)e;
+	/* the symbolic analysis (ordering, elimination tree) is kept while the pattern is */
+	const cholmod_sparse *old = s->pattern;
+	int same = old && old->nrow == n && ((int *)old->p)[n] == (int)e &&
+		   memcmp(old->p, mp, (n + 1) * sizeof(int)) == 0 &&
+		   memcmp(old->i, mi, e * sizeof(int)) == 0;
+	double t0 = now_s();
+	if (!same) {
+		cholmod_free_factor(&s->factor, &s->cm);
+		cholmod_free_sparse(&s->pattern, &s->cm);
+		s->factor = cholmod_analyze(m, &s->cm);
+		s->pattern = cholmod_copy_sparse(m, &s->cm);
+	}
+	s->symbolic_reused += same;
+	s->direct_solves++;
+	double t1 = now_s();
+	int ok = s->factor && s->pattern && cholmod_factorize(m, s->factor, &s->cm) &&
+		 s->cm.status == CHOLMOD_OK;
+	s->analyze_s += t1 - t0, s->factorize_s += now_s() - t1;
+	cholmod_dense *sol = ok ? cholmod_solve(CHOLMOD_A, s->factor, b, &s->cm) : NULL;
+	if (sol)
+		memcpy(x, sol->x, n * sizeof(double));
+	cholmod_free_dense(&sol, &s->cm);
+	cholmod_free_sparse(&m, &s->cm);
+	cholmod_free_dense(&b, &s->cm);
+	if (!ok) { /* a failed factor is not reused */
+		cholmod_free_factor(&s->factor, &s->cm);
+		cholmod_free_sparse(&s->pattern, &s->cm);
+	}
+	if (!ok)
+		return MPS_ERR_NUMERICAL;
+	spmv(a, x, s->q);
+	double bnorm = sqrt(dot(s, a->b, a->b, n)), rr = 0.0;
+	for (size_t i = 0; i < n; i++)
+		rr += (a->b[i] - s->q[i]) * (a->b[i] - s->q[i]);
+	st->residual = bnorm > 0.0 ? sqrt(rr) / bnorm : 0.0;
+	st->converged = 1;
+	return MPS_OK;
+}
+
+enum mps_status ppe_resolve(struct ppe *s, enum mps_ppe_solver method, double *x,
+			    struct ppe_stats *st)
+{
+	double t0 = now_s();
+	size_t n = s->a.n;
+	st->unknowns = n, st->nnz = s->a.nnz, st->singular = s->singular;
+	enum mps_status rc = MPS_OK;
+	if (n == 0) {
+		st->iterations = 0, st->residual = 0.0, st->converged = 1;
+	} else {
+		if (s->singular)
+			remove_mean(s, s->a.b, n);
+		if (method == MPS_PPE_CHOLMOD)
+			rc = direct(s, x, st);
+		else if ((method == MPS_PPE_CG_IC0 && !s->l_start) ||
+			 (method == MPS_PPE_CG_AMG && !s->amg))
+			rc = MPS_ERR_INPUT; /* created without that method's storage */
+		else
+			cg(s, method, x, st);
+		if (rc == MPS_OK && s->singular)
+			remove_mean(s, x, n);
+	}
+	st->solve_s = now_s() - t0;
+	return rc;
+}
+
+enum mps_status ppe_solve(struct ppe *s, const struct particles *p, const struct neighbours *nb,
+			  double re_l, double coef, const uint8_t *role, const double *source,
+			  double p_out, double eps_rel, double *pressure, struct ppe_stats *st)
+{
+	double t0 = now_s();
+	assemble(s, p, nb, re_l, coef, role, source, p_out, eps_rel);
+	const struct ppe_csr *a = &s->a;
+	for (size_t r = 0; r < a->n; r++)
+		s->x[r] = pressure[a->particle[r]];
+	st->assemble_s = now_s() - t0;
+	enum mps_status rc = ppe_resolve(s, s->solver, s->x, st);
+	if (rc != MPS_OK)
+		return rc;
+	for (size_t r = 0; r < a->n; r++)
+		pressure[a->particle[r]] = s->x[r];
+	for (size_t i = 0; i < p->count; i++)
+		if (role[i] == PPE_DIRICHLET)
+			pressure[i] = p_out;
+	return MPS_OK;
+}

@@ -1,0 +1,75 @@
+/* ppe.h - the pressure Poisson equation: assembly and solve (design note Steps 5-7).
+ *
+ * The paper's mixed-source PPE (eq. 4), multiplied by -1 to make it symmetric positive
+ * definite. For each unknown i, with a_ij = coef W(r_ij; re_l), coef = 2d/(lambda_l n0_l):
+ *     sum_{j unknown} a_ij (P_i - P_j) + sum_{j Dirichlet} a_ij (P_i - P_out) + eps_i P_i = b_i
+ * Dummy (WD) and ghost neighbours add nothing (Neumann mirror inside row i). The source b_i
+ * is given by the caller. Without any Dirichlet neighbour and eps_rel = 0 the system is
+ * singular (all-Neumann, e.g. a periodic box): the right-hand side is projected onto the
+ * range (mean removed) and the solution is returned with zero mean.
+ *
+ * This is the only file that includes SuiteSparse headers. */
+#ifndef MPS_PPE_H
+#define MPS_PPE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "case/config.h"
+#include "physics/neighbours.h"
+#include "physics/particles.h"
+#include "base/status.h"
+
+enum ppe_role { PPE_NONE = 0, PPE_UNKNOWN = 1, PPE_DIRICHLET = 2 };
+
+struct ppe_stats {
+	size_t unknowns, nnz;
+	int iterations;
+	double residual;   /* final ||b - A x|| / ||b|| (0 when b = 0) */
+	int converged;
+	int singular;      /* 1 when the all-Neumann projection was used */
+	double assemble_s, solve_s; /* wall seconds */
+};
+
+/* The assembled system in CSR form (columns ascending, diagonal included). */
+struct ppe_csr {
+	size_t n, nnz;
+	uint32_t *row_start; /* n + 1 */
+	uint32_t *col;       /* nnz */
+	double *val;         /* nnz */
+	double *b;           /* n */
+	uint32_t *particle;  /* n: particle slot of each unknown */
+};
+
+struct ppe;
+
+enum mps_status ppe_create(size_t capacity, size_t max_per, enum mps_ppe_solver solver,
+			   double tol, int max_iter, struct ppe **out) MPS_MUST_CHECK;
+void ppe_destroy(struct ppe **ppe);
+
+/* Assemble from role[] (enum ppe_role per particle) and source[] (b_i per particle, Pa/m^2),
+ * then solve, warm-started from pressure[] (Pa). On return pressure[] holds the solution at
+ * unknowns and p_out at Dirichlet particles; other slots are untouched. A solve that misses
+ * the tolerance returns MPS_OK with stats->converged = 0 (the caller decides). */
+enum mps_status ppe_solve(struct ppe *ppe, const struct particles *p, const struct neighbours *nb,
+			  double re_l, double coef, const uint8_t *role, const double *source,
+			  double p_out, double eps_rel, double *pressure,
+			  struct ppe_stats *stats) MPS_MUST_CHECK;
+
+/* CHOLMOD's bookkeeping since ppe_create: solves, how many reused the symbolic analysis of
+ * the previous one (same pattern), and the wall seconds of analysis and numeric
+ * factorisation. Zero for the CG solvers. */
+struct ppe_direct_counts {
+	long solves, symbolic_reused;
+	double analyze_s, factorize_s;
+};
+void ppe_get_direct_counts(const struct ppe *ppe, struct ppe_direct_counts *out);
+
+/* The system of the last ppe_solve (for tests and diagnostics). */
+const struct ppe_csr *ppe_system(const struct ppe *ppe);
+
+/* Solve the last assembled system again with another method, from x (in/out, length n,
+ * in unknown order). For tests: CG against CHOLMOD. */
+enum mps_status ppe_resolve(struct ppe *ppe, enum mps_ppe_solver method, double *x,
+			    struct ppe_stats *stats) MPS_MUST_CHECK;
+
+#endif
