@@ -12,7 +12,7 @@
 #   geometry is refused). The solver is the case's unless set, e.g.
 #   --set solver.ppe_solver=cg_amg (faster; the bench may use another solver from the state).
 #
-# For the issue-4 benchmarks (the Re = 200 cases at t >= 60 D/U):
+# For the step benchmarks of docs/benchmarks.md (the Re = 200 cases at t >= 60 D/U):
 #   for n in 10 15 20 25; do
 #     bench/make-wake-checkpoint.sh cases/square-re200-d10.ini 60 - --set geometry.d_over_dx=$n
 #   done

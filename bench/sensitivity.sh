@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sensitivity.sh - the PPE tolerance's and the time step's effect on Cd and St (issue 4).
+# sensitivity.sh - the PPE tolerance's and the time step's effect on Cd and St.
 #
 # usage: bench/sensitivity.sh tol [TOL...]   default: 1e-6 1e-5 1e-4
 #        bench/sensitivity.sh dt  [CFL...]   default: 0.3 0.4 0.5

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""speed_accuracy.py - the resolution study and the speed-against-accuracy chart (issue 6),
+"""speed_accuracy.py - the resolution study and the speed-against-accuracy chart,
 from the committed results only (nothing is re-run).
 
 usage: bench/speed_accuracy.py [--results DIR] [--csv FILE] [--png FILE] [--re RE ...]
@@ -41,12 +41,12 @@ How far that extrapolation can be trusted, two ways (printed, and columns of the
     a three-point order that the coarser spacings contradict shows as a different f0 and p
     here, and a chi^2 far above the degrees of freedom says no single power fits them all.
 Error of a run = (f - f0) / f0 against one reference per quantity: mpsflow's f0 (the
-resolution study of this issue), or pimpleFoam's where mpsflow has none; each code's own f0
+resolution study), or pimpleFoam's where mpsflow has none; each code's own f0
 is printed too, so the two converged answers can be compared.
 Cost: wall seconds per D/U of the run as recorded (mpsflow summary wall_s over the D/U of
 its last piece, on `threads` threads; OpenFOAM s_per_d_u, serial), on the machine the runs
 were made on, with the binary (column `binary`: mpsflow's commit, OpenFOAM's version and the
-machine's load) of the time: runs of different sessions differ in code and load, so read the
+machine's load) of the time: runs made at different times differ in code and load, so read the
 cost axis to a factor of about 2 (docs/benchmarks.md).
 """
 import argparse

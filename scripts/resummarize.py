@@ -5,7 +5,7 @@ named), a scratch run folder gets the result's config.ini, forces.csv (from forc
 summary.json, centreline.csv and surface_pressure.csv; summarize rewrites summary.json (and
 lift_spectrum.csv), which are copied back.
 
-A result without config.ini (those committed before session 4) gets one first: the run's
+A result without config.ini (the oldest committed ones) gets one first: the run's
 own command from its summary.json, with this binary, no --restart and --steps 0 into a
 scratch folder, writes the resolved case (the statistics need D/U and the means grid).
 

@@ -27,7 +27,7 @@
 #   names its folders (runs/validation/square-re<RE>-d<NN><SUFFIX>, results/square-re<RE>/
 #   d<NN><SUFFIX>): SUFFIX=-half_out SET=geometry.body_surface=half_out ... (needs SUFFIX).
 #   Do not edit this script while a run of it goes on: bash reads it as it runs, and the
-#   steps after the run would be read from shifted offsets (it happened in session 4).
+#   steps after the run would be read from shifted offsets.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-channel}
