@@ -8,11 +8,14 @@
 #   re40   coarse Re = 40 past the inflow ramp (2 D/U): D/dx = 10, CFL 0.1, 500 steps = 5 D/U,
 #          snapshots every 1 D/U, checkpoints at 2.5 and 5 D/U, means from 2.5 D/U
 # Prints "sha256  RUN/FILE" for forces.csv, diagnostics.csv without its timing columns
-# (t_*_s), checkpoint.bin, every snapshot, means.hdf, surface_pressure.csv and centreline.csv
-# (lift_spectrum.csv needs a longer record). One thread (results do not depend on it:
+# (t_*_s), checkpoint.bin, surface_pressure.csv and centreline.csv (lift_spectrum.csv needs a
+# longer record), and for means.hdf and every snapshot the sha256 of their content
+# (h5hash.py: HDF5 object headers carry modification times). One thread (results do not depend on it:
 # cli_threads). tests/reference/hashes.sha256 holds this script's output at the reference
-# commit (a098e40); ctest -R reference_runs compares.
+# commit (a098e40); ctest -R reference_runs compares. REFERENCE_HASH_ONLY=1 hashes the outputs
+# already in WORK_DIR without running (MPSFLOW is then unused).
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 bin=$1 src=$2 work=$3
 run() {
 	local name=$1
@@ -35,10 +38,10 @@ for r in re200 re40; do
 	awk -F, 'NR==1{for(i=1;i<=NF;i++) keep[i]=($i !~ /^t_.*_s$/)}
 		 {o=""; for(i=1;i<=NF;i++) if(keep[i]) o=o $i ","; print o}' \
 		"$r/diagnostics.csv" >"$r/diagnostics.untimed.csv"
-	for f in forces.csv diagnostics.untimed.csv checkpoint.bin means.hdf surface_pressure.csv \
-		centreline.csv; do
+	for f in forces.csv diagnostics.untimed.csv checkpoint.bin surface_pressure.csv \
+		centreline.csv means.hdf; do
 		[ -f "$r/$f" ] || { echo "runs.sh: $r/$f missing" >&2; exit 1; }
-		sha256sum "$r/$f"
 	done
-	for f in "$r"/snapshots/*.hdf; do sha256sum "$f"; done
+	sha256sum "$r"/{forces.csv,diagnostics.untimed.csv,checkpoint.bin,surface_pressure.csv,centreline.csv}
+	/usr/bin/python3 "$here/h5hash.py" "$r/means.hdf" "$r"/snapshots/*.hdf
 done
