@@ -6,7 +6,8 @@
 #   physics   what a time step does to particles; knows nothing of files
 #   io        one writer or reader per format (snapshots, checkpoint, CSV series, summary)
 #   analysis  force statistics, in-run means, wake quantities
-#   mpsflow_core (run.c, bench.c, remap.c) the run loop above them; main.c the command line
+#   mpsflow_core (run.c, check.c, bench.c, remap.c) the run loop and the check report above
+#             them; main.c the command line
 
 # HDF5 for io_hdf5.c and for tests that read its files back. The OpenMPI build's hdf5.h
 # includes mpi.h, whose folder FindHDF5 leaves out of HDF5_INCLUDE_DIRS; libhdf5 itself
@@ -26,7 +27,15 @@ add_dependencies(mpsflow_base mpsflow_version)
 target_include_directories(mpsflow_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mpsflow_base PRIVATE ${MPS_DEFS})
 
-add_library(mpsflow_case STATIC case/config.c)
+add_library(mpsflow_case STATIC
+  case/keys.c
+  case/values.c
+  case/config.c
+  case/finish.c
+  case/pipelines.c
+  case/config_write.c
+  case/real_text.c
+)
 target_compile_definitions(mpsflow_case PRIVATE ${MPS_DEFS})
 target_link_libraries(mpsflow_case PUBLIC mpsflow_base PkgConfig::INIH m)
 
@@ -54,7 +63,12 @@ target_compile_definitions(mpsflow_io PRIVATE ${MPS_DEFS})
 target_link_libraries(mpsflow_io PUBLIC mpsflow_physics PRIVATE mpsflow_hdf5)
 
 add_library(mpsflow_analysis STATIC
-  analysis/stats.c
+  analysis/series.c
+  analysis/filter.c
+  analysis/window.c
+  analysis/crossings.c
+  analysis/spectrum.c
+  analysis/averaging.c
   analysis/summarize.c
   analysis/wake.c
   analysis/means.c
@@ -66,6 +80,7 @@ add_library(mpsflow_core STATIC
   remap.c
   bench.c
   run.c
+  check.c
 )
 target_compile_definitions(mpsflow_core PRIVATE
   MPSFLOW_BUILD_TYPE="${CMAKE_BUILD_TYPE}" ${MPS_DEFS})

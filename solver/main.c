@@ -8,6 +8,7 @@
 
 #include "bench.h"
 #include "case/config.h"
+#include "check.h"
 #include "run.h"
 #include "analysis/summarize.h"
 #include "base/version.h"
@@ -66,10 +67,11 @@ int main(int argc, char **argv)
 		return 0;
 	}
 	const char *cmd = argv[1];
+	struct report rep = report_to(stderr);
 	if (!strcmp(cmd, "summarize")) {
 		if (argc != 3)
 			return usage_error("summarize needs one run folder", NULL);
-		return mps_exit_code(summarize_run(argv[2], stdout, stderr));
+		return mps_exit_code(summarize_run(argv[2], stdout, &rep));
 	}
 	int is_run = !strcmp(cmd, "run"), is_check = !strcmp(cmd, "check");
 	int is_bench = !strcmp(cmd, "bench");
@@ -141,13 +143,13 @@ int main(int argc, char **argv)
 
 	struct config cfg;
 	config_defaults(&cfg);
-	enum mps_status rc = config_load(&cfg, case_path, stderr);
+	enum mps_status rc = config_load(&cfg, case_path, &rep);
 	for (int k = 0; rc == MPS_OK && k < nscript; k++)
-		rc = config_add_pipeline(&cfg, scripts[k], k + 1, stderr);
+		rc = config_add_pipeline(&cfg, scripts[k], k + 1, &rep);
 	for (int k = 0; rc == MPS_OK && k < nset; k++)
-		rc = config_set(&cfg, sets[k], k + 1, stderr);
+		rc = config_set(&cfg, sets[k], k + 1, &rep);
 	if (rc == MPS_OK)
-		rc = config_finish(&cfg, stderr);
+		rc = config_finish(&cfg, &rep);
 	if (rc != MPS_OK)
 		return mps_exit_code(rc);
 #ifndef MPSFLOW_HAVE_CATALYST
@@ -167,7 +169,7 @@ int main(int argc, char **argv)
 #endif
 
 	if (is_check)
-		return mps_exit_code(run_check(&cfg, stdout, stderr));
+		return mps_exit_code(check_case(&cfg, stdout, &rep));
 	if (is_bench) {
 		bo.restart = o.restart;
 		return mps_exit_code(bench_case(&cfg, &bo, stdout, stderr));

@@ -468,7 +468,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		fclose(forces);
 		forces = NULL;
 		if (sim_time(s) >= 20.0 * cfg->d / cfg->u &&
-		    summarize_run(dir, o->quiet ? NULL : stderr, err) != MPS_OK)
+		    summarize_run(dir, o->quiet ? NULL : stderr,
+				  &(struct report){.sink = err}) != MPS_OK)
 			fprintf(err, "mpsflow: the force statistics could not be computed (see above)\n");
 	}
 	signal(SIGINT, SIG_DFL);
@@ -486,64 +487,4 @@ done:
 	means_destroy(&means);
 	sim_destroy(&s);
 	return rc;
-}
-
-enum mps_status run_check(const struct config *cfg, FILE *out, FILE *err)
-{
-	struct sim *s = NULL;
-	enum mps_status rc = sim_create(cfg, &s, err);
-	if (rc != MPS_OK)
-		return rc;
-	const struct geometry *g = &s->geo;
-	const double du = cfg->d / cfg->u, dx = g->dx;
-	fprintf(out, "; resolved configuration\n");
-	config_write(cfg, out);
-	fprintf(out, "\n; lattice and snapped extents (m)\n");
-	fprintf(out, ";   dx = %.9g m (D/dx = %g), lattice offset %.1f dx (body-aligned)\n", dx,
-		cfg->d_over_dx, g->offset);
-	if (cfg->x_boundary == MPS_X_INFLOW_OUTFLOW)
-		fprintf(out, ";   piston front x = %.9g m (nominal 0), first fluid column x = %.9g, "
-			     "outlet x_exit = %.9g, outlet band from x = %.9g\n",
-			g->piston_front0, g->x_min, g->x_max, g->band_start);
-	else
-		fprintf(out, ";   periodic x: [%.9g, %.9g) m, %.0f columns\n", g->x_min, g->x_max,
-			(g->x_max - g->x_min) / dx);
-	if (cfg->y_boundary != MPS_Y_PERIODIC)
-		fprintf(out, ";   wall W1 rows y = %.9g and %.9g m (nominal 0 and %.9g): channel "
-			     "%.9g m = %.4f D, %zu fluid rows\n",
-			g->y_wall_lo, g->y_wall_hi, cfg->height, g->y_wall_hi - g->y_wall_lo,
-			(g->y_wall_hi - g->y_wall_lo) / cfg->d, g->n_col);
-	else
-		fprintf(out, ";   periodic y: [%.9g, %.9g) m, %zu rows\n", g->y_wall_lo, g->y_wall_hi,
-			g->n_col);
-	fprintf(out, "\n; particles\n;   fluid %zu, wall W1 %zu, dummy WD %zu, ghost pool %zu, "
-		     "capacity %zu\n", g->n_fluid0, g->n_wall1, g->n_dummy, g->n_pool, s->p->capacity);
-	fprintf(out, ";   n0 = %.6f (re_n), %.6f (re_g), %.6f (re_l); lambda_l = %.6f dx^2\n",
-		s->n0_n, s->n0_g, s->n0_l, s->lambda_l / (dx * dx));
-	fprintf(out, ";   memory estimate %.1f MB\n", (double)sim_memory_bytes(s) / 1e6);
-	long steps = total_steps(cfg, s->dt);
-	fprintf(out, "\n; time\n;   dt from CFL %.6g s, viscous limit %.6g s, %s dt = %.9g s = "
-		     "%.6g D/U\n",
-		s->dt_cfl, s->dt_visc, cfg->dt > 0.0 ? "set" : "chosen", s->dt, s->dt / du);
-	fprintf(out, ";   t_end = %.9g s = %.4g D/U: %ld steps; Re = %.6g\n", cfg->t_end,
-		cfg->t_end / du, steps, config_re(cfg));
-	long se = every(cfg->snapshot_interval, s->dt), ce = every(cfg->checkpoint_interval, s->dt);
-	size_t active = s->p->capacity - g->n_pool;
-	double snap_bytes = (double)active * 91.0 + 4096.0;
-	long nsnap = se ? steps / se + 1 : 0;
-	fprintf(out, "\n; outputs\n;   snapshots every %ld steps: %ld files, %.2f MB each, "
-		     "%.1f MB per run\n",
-		se, nsnap, snap_bytes / 1e6, snap_bytes * (double)nsnap / 1e6);
-	fprintf(out, ";   checkpoints every %ld steps (and at the end), %.1f MB each\n", ce,
-		(double)s->p->capacity * (9 * 8 + 8 + 3) / 1e6);
-	fprintf(out, ";   diagnostics.csv: one row per step, about %.1f MB per run\n",
-		(double)steps * 230.0 / 1e6);
-	for (int k = 0; k < cfg->n_pipelines; k++) {
-		const struct config_pipeline *pl = &cfg->pipelines[k];
-		long pe = every(pl->interval, s->dt);
-		fprintf(out, ";   in-situ pipeline '%s' every %ld steps (%ld calls): %s\n", pl->name,
-			pe, steps / pe + 1, pl->script_path);
-	}
-	sim_destroy(&s);
-	return MPS_OK;
 }

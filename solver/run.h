@@ -1,5 +1,5 @@
 /* run.h - a run from start (or checkpoint) to end: the time loop with its outputs, signal
- * handling, progress and summary; and the `check` report. */
+ * handling, progress and summary. */
 #ifndef MPS_RUN_H
 #define MPS_RUN_H
 
@@ -18,8 +18,5 @@ struct run_options {
 
 enum mps_status run_case(const struct config *cfg, const struct run_options *o,
 			 FILE *err) MPS_MUST_CHECK;
-
-/* mpsflow check: resolved configuration, snapped extents, counts, memory, outputs. */
-enum mps_status run_check(const struct config *cfg, FILE *out, FILE *err) MPS_MUST_CHECK;
 
 #endif

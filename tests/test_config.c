@@ -1,18 +1,26 @@
-/* test_config.c - tests of config.c.
+/* test_config.c - tests of the case files (solver/case/).
  *
  * A case file that sets every key to a non-default value is read and each member checked
  * against the literal it was written from; the defaults are checked against the paper's
  * set-up (D = 0.1 m, D/dx = 25, 25 D x 12 D, centre (7 D, 6 D), U = 0.0004 m/s) with the
  * derived ones computed here; config_write -> config_load must give every member back
  * bit for bit. Each error class must return MPS_ERR_INPUT with one message line that
- * names the file (or --set:N), the line and the key. Exit status: 0 when all pass. */
+ * names the file (or --set:N), the line and the key. Reals as text (real_text.h): known
+ * shortest forms (those of Python's repr, an independent shortest-round-trip algorithm),
+ * strtod reading every written real back bit for bit, denormals and negative zero, and
+ * lattice positions snapped to the decimal they stand for. Exit status: 0 when all pass. */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+
 #include "case/config.h"
+#include "case/real_text.h"
 #include "unit.h"
 
 static char dir[] = "/tmp/test_config.XXXXXX";
@@ -36,10 +44,13 @@ static void write_case(const char *name, const char *text, char *path, size_t n)
 	}
 }
 
-/* An error stream in memory. */
-struct capture { FILE *f; char *text; size_t len; };
+/* Messages of calls expected to succeed: to stderr, where a failing test shows them. */
+static struct report to_stderr;
 
-static FILE *capture_open(struct capture *cap)
+/* A reporting context whose messages go to memory. */
+struct capture { FILE *f; char *text; size_t len; struct report rep; };
+
+static struct report *capture_open(struct capture *cap)
 {
 	cap->text = NULL;
 	cap->f = open_memstream(&cap->text, &cap->len);
@@ -47,12 +58,15 @@ static FILE *capture_open(struct capture *cap)
 		perror("open_memstream");
 		exit(1);
 	}
-	return cap->f;
+	cap->rep = report_to(cap->f);
+	return &cap->rep;
 }
 
+/* The messages as text; the context must hold exactly one (a failure is reported once). */
 static const char *capture_close(struct capture *cap)
 {
 	fclose(cap->f);
+	CHECK(cap->rep.count == 1, "one message reported, got %u: %s", cap->rep.count, cap->text);
 	return cap->text;
 }
 
@@ -100,7 +114,7 @@ static void expect_finish_error(const char *label, const char *text, int line, c
 
 	write_case("error.ini", text, path, sizeof path);
 	config_defaults(&c);
-	st = config_load(&c, path, stderr);
+	st = config_load(&c, path, &to_stderr);
 	CHECK(st == MPS_OK, "%s: config_load status %d", label, (int)st);
 	st = config_finish(&c, capture_open(&cap));
 	capture_close(&cap);
@@ -186,8 +200,8 @@ static void round_trip(const char *label, const struct config *c)
 	config_write(c, f);
 	fclose(f);
 	config_defaults(&back);
-	CHECK(config_load(&back, path, stderr) == MPS_OK, "%s: written file reads back", label);
-	CHECK(config_finish(&back, stderr) == MPS_OK, "%s: written file finishes", label);
+	CHECK(config_load(&back, path, &to_stderr) == MPS_OK, "%s: written file reads back", label);
+	CHECK(config_finish(&back, &to_stderr) == MPS_OK, "%s: written file finishes", label);
 	check_same(label, c, &back);
 	for (int i = 0; i < MPS_CONFIG_NKEYS; i++)
 		if (i != config_key_index("flow.re")) /* written as a comment: derived from u */
@@ -296,8 +310,8 @@ static void test_good_case(void)
 	write_case("pipe.py", "# a pipeline script\n", path, sizeof path);
 	write_case("good.ini", good_case, path, sizeof path);
 	config_defaults(&c);
-	CHECK(config_load(&c, path, stderr) == MPS_OK, "good case loads");
-	CHECK(config_finish(&c, stderr) == MPS_OK, "good case finishes");
+	CHECK(config_load(&c, path, &to_stderr) == MPS_OK, "good case loads");
+	CHECK(config_finish(&c, &to_stderr) == MPS_OK, "good case finishes");
 	CHECK(strcmp(c.name, "channel-1") == 0, "name '%s'", c.name);
 	CHECK(same(c.d, 0.05) && same(c.d_over_dx, 20) && same(c.length, 1.0) &&
 		      same(c.height, 0.6) && same(c.centre_x, 0.3) &&
@@ -358,9 +372,9 @@ static void test_good_case(void)
 	free(text);
 
 	/* An override replaces a file value and is marked as such. */
-	CHECK(config_set(&c, " time.dt = 2e-3 ", 1, stderr) == MPS_OK, "--set after the file");
+	CHECK(config_set(&c, " time.dt = 2e-3 ", 1, &to_stderr) == MPS_OK, "--set after the file");
 	CHECK(same(c.dt, 2e-3), "--set value %g", c.dt);
-	CHECK(config_finish(&c, stderr) == MPS_OK, "finish after --set");
+	CHECK(config_finish(&c, &to_stderr) == MPS_OK, "finish after --set");
 	round_trip("round trip after --set", &c);
 }
 
@@ -373,7 +387,7 @@ static void test_defaults(void)
 	FILE *f;
 
 	config_defaults(&c);
-	CHECK(config_finish(&c, stderr) == MPS_OK, "defaults finish");
+	CHECK(config_finish(&c, &to_stderr) == MPS_OK, "defaults finish");
 	CHECK(same(c.d, 0.1) && same(c.d_over_dx, 25) && same(c.length, 2.5) &&
 		      same(c.height, 1.2) && same(c.centre_x, 0.7) && same(c.centre_y, 0.6),
 	      "default geometry: the paper's 25 D x 12 D, centre (7 D, 6 D)");
@@ -421,7 +435,7 @@ static void test_defaults(void)
 	/* The derived name is the file's base name; derived times follow this file's D and U. */
 	write_case("cyl-25.ini", "[geometry]\nd = 0.2\n[flow]\nu = 0.01\n", path, sizeof path);
 	config_defaults(&c);
-	CHECK(config_load(&c, path, stderr) == MPS_OK && config_finish(&c, stderr) == MPS_OK,
+	CHECK(config_load(&c, path, &to_stderr) == MPS_OK && config_finish(&c, &to_stderr) == MPS_OK,
 	      "small case loads");
 	CHECK(strcmp(c.name, "cyl-25") == 0, "name from the file: '%s'", c.name);
 	CHECK(close_to(c.ramp_time, 2 * 0.2 / 0.01) && close_to(c.t_end, 50 * 0.2 / 0.01),
@@ -431,7 +445,7 @@ static void test_defaults(void)
 	write_case("still.ini", "[flow]\nu = 0\n[time]\ndt = 0.01\nt_end = 10\n", path,
 		   sizeof path);
 	config_defaults(&c);
-	CHECK(config_load(&c, path, stderr) == MPS_OK && config_finish(&c, stderr) == MPS_OK,
+	CHECK(config_load(&c, path, &to_stderr) == MPS_OK && config_finish(&c, &to_stderr) == MPS_OK,
 	      "U = 0 with dt and t_end loads");
 	CHECK(same(c.ramp_time, 0) && close_to(c.snapshot_interval, 2) &&
 		      close_to(c.checkpoint_interval, 4),
@@ -497,10 +511,10 @@ static void test_errors(void)
 		struct config cc;
 
 		config_defaults(&cc);
-		CHECK(config_add_pipeline(&cc, "dir/vorticity.py", 1, stderr) == MPS_OK &&
+		CHECK(config_add_pipeline(&cc, "dir/vorticity.py", 1, &to_stderr) == MPS_OK &&
 			      cc.n_pipelines == 1 && strcmp(cc.pipelines[0].name, "vorticity") == 0,
 		      "--catalyst: the pipeline is named after its script");
-		CHECK(config_set(&cc, "catalyst.vorticity.interval=7", 1, stderr) == MPS_OK &&
+		CHECK(config_set(&cc, "catalyst.vorticity.interval=7", 1, &to_stderr) == MPS_OK &&
 			      same(cc.pipelines[0].interval, 7),
 		      "--set catalyst.NAME.interval sets a --catalyst pipeline's interval");
 		CHECK(config_add_pipeline(&cc, "other/vorticity.py", 2, capture_open(&cap)) ==
@@ -582,7 +596,7 @@ static void test_errors(void)
 	expect_set_error("--set bad value", "time.cfl=0", 4, "'time.cfl'", "(0, 1]");
 
 	config_defaults(&c);
-	CHECK(config_set(&c, "time.dt=1", 1, stderr) == MPS_OK, "--set time.dt");
+	CHECK(config_set(&c, "time.dt=1", 1, &to_stderr) == MPS_OK, "--set time.dt");
 	st = config_set(&c, "time.dt = 2", 2, capture_open(&cap));
 	capture_close(&cap);
 	CHECK(st == MPS_ERR_INPUT, "--set twice, status %d", (int)st);
@@ -600,10 +614,149 @@ static void test_errors(void)
 	free(cap.text);
 }
 
+/* splitmix64: a fixed sequence of 64-bit patterns */
+static uint64_t next_bits(uint64_t *state)
+{
+	uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
+	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+	return z ^ (z >> 31);
+}
+
+/* Significant digits of a %g text: the digits of its mantissa less leading zeros. */
+static int significant_digits(const char *s)
+{
+	int n = 0, lead = 1;
+	for (; *s && *s != 'e'; s++) {
+		if (*s < '0' || *s > '9')
+			continue;
+		if (*s == '0' && lead)
+			continue;
+		lead = 0;
+		n++;
+	}
+	return n ? n : 1;
+}
+
+static void test_real_text(void)
+{
+	/* the shortest round-trip texts of Python's repr (in %g spelling) */
+	static const struct { double v; const char *text; } known[] = {
+		{ 0.1, "0.1" },
+		{ 1e-6, "1e-06" },
+		{ 100.00000000000003, "100.00000000000003" },
+		{ 1.0 / 3.0, "0.3333333333333333" },
+		{ 0.30000000000000004, "0.30000000000000004" },
+		{ 0.0019999999999999996, "0.0019999999999999996" },
+		{ -2.5e-4, "-0.00025" },
+		{ 0.0, "0" },
+		{ -0.0, "-0" },
+		{ 1000.0, "1000" },          /* not 1e+03 */
+		{ 1.5e16, "15000000000000000" },
+		{ 1e17, "1e+17" },
+		{ 9007199254740993.0, "9007199254740992" }, /* 2^53 + 1 rounds to 2^53 */
+		{ DBL_MAX, "1.7976931348623157e+308" },
+		{ DBL_MIN, "2.2250738585072014e-308" },
+		{ 2.2250738585072009e-308, "2.225073858507201e-308" }, /* largest denormal */
+		{ 1e-320, "1e-320" },
+		{ 4.9406564584124654e-324, "5e-324" }, /* smallest denormal */
+	};
+	char text[64];
+
+	for (size_t i = 0; i < sizeof known / sizeof known[0]; i++) {
+		const double v = known[i].v, back = (real_text_shortest(v, text, sizeof text),
+						     strtod(text, NULL));
+		CHECK(strcmp(text, known[i].text) == 0, "shortest form of %.17g: '%s', want '%s'", v,
+		      text, known[i].text);
+		CHECK(memcmp(&back, &v, sizeof v) == 0, "'%s' reads back as %.17g", text, v);
+	}
+	real_text_shortest(-0.0, text, sizeof text);
+	CHECK(signbit(strtod(text, NULL)), "negative zero keeps its sign: '%s'", text);
+
+	/* Any double: strtod reads the text back bit for bit, in at most 17 digits, and one
+	 * digit less (the correctly rounded %g of it) does not read back. */
+	uint64_t state = 19;
+	int bad_trip = 0, bad_short = 0, bad_plain = 0;
+	for (int i = 0; i < 40000; i++) {
+		uint64_t bits = next_bits(&state);
+		double v, back;
+		if (i % 4 == 1) /* also magnitudes from 1 to 1e17, where no exponent is written */
+			v = ldexp((double)(bits >> 11), -53) * pow(10.0, (double)(bits % 17)) + 1.0;
+		else if (i % 4 == 2) /* and short decimals, as case files hold */
+			v = (double)(bits % 100000) / pow(10.0, (double)(bits >> 60));
+		else
+			memcpy(&v, &bits, sizeof v);
+		if (!isfinite(v))
+			continue;
+		real_text_shortest(v, text, sizeof text);
+		back = strtod(text, NULL);
+		const int digits = significant_digits(text);
+		bad_trip += memcmp(&back, &v, sizeof v) != 0;
+		if (!strchr(text, 'e') && fabs(v) >= 1 && fabs(v) < 1e17) {
+			/* every digit of the integer part is written: the shortest %g has fewer */
+		} else if (digits > 1) {
+			char shorter[400];
+			snprintf(shorter, sizeof shorter, "%.*g", digits - 1, v);
+			back = strtod(shorter, NULL);
+			bad_short += digits > 17 || memcmp(&back, &v, sizeof v) == 0;
+		}
+		bad_plain += fabs(v) >= 1 && fabs(v) < 1e17 && strchr(text, 'e') != NULL;
+	}
+	CHECK(bad_trip == 0, "%d of 40000 texts do not read back", bad_trip);
+	CHECK(bad_short == 0, "%d of 40000 texts are not the shortest", bad_short);
+	CHECK(bad_plain == 0, "%d texts of magnitude 1 to 1e17 carry an exponent", bad_plain);
+
+	/* Snapping: lattice lines as boundary.c computes them, c + (k + o) dx, within 4 ulps
+	 * of the domain size (2.5 m) of the decimal they stand for. */
+	const double tol = 4.0 * DBL_EPSILON * 2.5;
+	const double front = 0.7 + (-70.0 + 0.0) * (0.1 / 10); /* D/dx = 10 piston front */
+	CHECK(front != 0.0 && fabs(front) < 1e-15, "the unsnapped front carries round-off: %g",
+	      front);
+	CHECK(real_text_snap(front, tol) == 0.0 && !signbit(real_text_snap(front, tol)),
+	      "a front at 0 up to round-off snaps to +0: %g", real_text_snap(front, tol));
+	CHECK(!signbit(real_text_snap(-0.0, tol)), "negative zero prints as 0");
+	const double wall = 0.6 + (-151.0 + 0.5) * (0.1 / 25); /* D/dx = 25 W1 row below 0 */
+	CHECK(real_text_snap(wall, tol) == -0.002, "W1 row %.17g snaps to -0.002", wall);
+	const double column = 0.7 + (-69.0 + 0.0) * 0.01;
+	CHECK(real_text_snap(column, tol) == 0.01, "first column %.17g snaps to 0.01", column);
+	CHECK(real_text_snap(1.0 / 3.0, 0.0) == 1.0 / 3.0 && real_text_snap(0.1 + 0.2, 0.0) ==
+		      0.1 + 0.2, "tolerance 0: no snapping");
+	CHECK(real_text_snap(1e-12, tol) == 1e-12, "a real offset of 1e-12 m is kept");
+	CHECK(isnan(real_text_snap((double)NAN, tol)) && isinf(real_text_snap((double)INFINITY,
+									    tol)),
+	      "non-finite values pass");
+	int moved = 0;
+	for (int i = 0; i < 10000; i++) {
+		const double v = 5.0 * ((double)(next_bits(&state) >> 11) * 0x1.0p-53) - 2.5;
+		moved += !(fabs(real_text_snap(v, tol) - v) <= tol);
+	}
+	CHECK(moved == 0, "%d of 10000 snapped values moved by more than the tolerance", moved);
+}
+
+/* The step counts of a run's schedule. */
+static void test_steps(void)
+{
+	struct config c;
+
+	config_defaults(&c);
+	c.t_end = 10000;
+	CHECK(config_total_steps(&c, 0.5) == 20000, "t_end / dt = 20000");
+	c.t_end = 100.0000000001;
+	CHECK(config_total_steps(&c, 1.0) == 100, "1e-10 above a whole number: that number");
+	c.t_end = 100.01;
+	CHECK(config_total_steps(&c, 1.0) == 101, "a step begun is a step taken");
+	CHECK(config_every_steps(0.0, 0.5) == 0, "interval 0: no output");
+	CHECK(config_every_steps(0.2, 0.5) == 1, "an interval below dt: every step");
+	CHECK(config_every_steps(500.0, 0.5) == 1000 && config_every_steps(100.00000000000003,
+									   0.5) == 200,
+	      "the nearest whole number of steps");
+}
+
 int main(void)
 {
 	char path[300];
 
+	to_stderr = report_to(stderr);
 	if (!mkdtemp(dir)) {
 		perror("mkdtemp");
 		return 1;
@@ -612,6 +765,8 @@ int main(void)
 	test_defaults();
 	test_print_keys();
 	test_errors();
+	test_real_text();
+	test_steps();
 
 	for (const char *const *f = (const char *const[]){ "good.ini", "written.ini", "error.ini",
 							    "cyl-25.ini", "still.ini", "pipe.py", NULL };

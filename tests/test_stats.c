@@ -1,4 +1,4 @@
-/* test_stats.c - force-series statistics (solver/stats.h), against analytic signals.
+/* test_stats.c - force-series statistics (solver/analysis/stats.h), against analytic signals.
  *
  * Checked against:
  *  - the low-pass: the analytic response of the prewarped order-4 Butterworth run forward and
@@ -437,7 +437,8 @@ static void test_csv(void)
 	fclose(f);
 
 	struct force_series s;
-	CHECK(stats_read_forces(path, &s, stderr) == MPS_OK && s.n == 5, "read: %zu rows", s.n);
+	struct report loud = report_to(stderr);
+	CHECK(stats_read_forces(path, &s, &loud) == MPS_OK && s.n == 5, "read: %zu rows", s.n);
 	int same = s.n == 5;
 	for (size_t i = 0; same && i < 5; i++) {
 		const double got[9] = {s.time_s[i],      s.cd[i],         s.cl[i],
@@ -453,6 +454,7 @@ static void test_csv(void)
 	char *msg = NULL;
 	size_t msg_len = 0;
 	FILE *err = open_memstream(&msg, &msg_len);
+	struct report rep = report_to(err);
 	/* cut mid-line, and a restart that rewrote steps 2 and 3 */
 	char text[1024];
 	snprintf(text, sizeof text,
@@ -460,22 +462,24 @@ static void test_csv(void)
 		 "2,2,20,0,20,0,0,0,20,0\n3,3,30,0,30,0,0,0,30,0\n4,4,4,0.5,4,0,0,0,4,0.",
 		 header);
 	write_file(path, text);
-	CHECK(stats_read_forces(path, &s, err) == MPS_OK && s.n == 3 && s.cd[1] == 20.0 &&
+	CHECK(stats_read_forces(path, &s, &rep) == MPS_OK && s.n == 3 && s.cd[1] == 20.0 &&
 		      s.cd[2] == 30.0 && s.step[2] == 3,
 	      "restart overlap and cut line: %zu rows", s.n);
 	force_series_free(&s);
 	fflush(err);
 	CHECK(strstr(msg, ":7: note: incomplete last line") && strstr(msg, ":5: note: step 2"),
 	      "notes: %s", msg);
+	CHECK(rep.count == 2, "two notes, got %u", rep.count);
 
 	snprintf(text, sizeof text, "%s1,1,1,0,1,0,0,0,1,0\n2,2,2,x,2,0,0,0,2,0\n", header);
 	write_file(path, text);
 	rewind(err);
-	CHECK(stats_read_forces(path, &s, err) == MPS_ERR_INPUT && s.n == 0, "malformed refused");
+	CHECK(stats_read_forces(path, &s, &rep) == MPS_ERR_INPUT && s.n == 0, "malformed refused");
 	fflush(err);
 	char where[512];
 	snprintf(where, sizeof where, "%s:3: column 'cl'", path);
 	CHECK(strstr(msg, where) != NULL, "message: %s", msg);
+	CHECK(strstr(rep.last, where) != NULL, "the context keeps it: %s", rep.last);
 
 	write_file(path, "step,time,cd\n1,2,3\n");
 	CHECK(stats_read_forces(path, &s, NULL) == MPS_ERR_INPUT, "wrong header refused");

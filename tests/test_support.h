@@ -22,12 +22,13 @@ static inline double test_uniform01(uint64_t *state)
  * (a defect of the test itself). */
 static inline void test_config(struct config *c, const char *const *sets)
 {
+	struct report rep = report_to(stderr);
 	config_defaults(c);
 	int k = 0;
 	for (; sets[k]; k++)
-		if (config_set(c, sets[k], k + 1, stderr) != MPS_OK)
+		if (config_set(c, sets[k], k + 1, &rep) != MPS_OK)
 			abort();
-	if (config_finish(c, stderr) != MPS_OK)
+	if (config_finish(c, &rep) != MPS_OK)
 		abort();
 }
 

@@ -114,7 +114,7 @@ static void test_read(void)
 			 "10,0,0,D,3,1000,0,5\n"
 			 "11,0,0,D,3.5,2.0,0,5\n");
 	struct wake_stats w;
-	enum mps_status rc = wake_read(dir, -2.0, 2.0, &w, stderr);
+	enum mps_status rc = wake_read(dir, -2.0, 2.0, &w, &(struct report){.sink = stderr});
 	CHECK(rc == MPS_OK, "wake_read: status %d", rc);
 	/* crossing between x/D 1.6 (-0.4) and 2.6 (0.6): 2.0, so L/D = 1.5 */
 	CHECK(fabs(w.recirculation_over_d - 1.5) < 1e-12, "L/D %.15g, expected 1.5",
@@ -127,6 +127,10 @@ static void test_read(void)
 
 	write_file(path, "id,x,y\n1,2,3\n");
 	CHECK(wake_read(dir, -2.0, 2.0, &w, NULL) == MPS_ERR_INPUT, "a wrong header is an input error");
+	struct report quiet = report_to(NULL);
+	CHECK(wake_read(dir, -2.0, 2.0, &w, &quiet) == MPS_ERR_INPUT && quiet.count == 1 &&
+		      strstr(quiet.last, "surface_pressure.csv:1: header is not 'id,"),
+	      "reported once, naming file and line: %s", quiet.last);
 	unlink(path);
 	snprintf(path, sizeof path, "%s/centreline.csv", dir);
 	unlink(path);

@@ -39,27 +39,27 @@ static enum mps_status write_spectrum(const char *dir, const struct stats_spectr
 	return rc;
 }
 
-enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
+enum mps_status summarize_run(const char *dir, FILE *out, struct report *rep)
 {
 	char path[4096];
 	struct config c;
 	config_defaults(&c);
 	snprintf(path, sizeof path, "%s/config.ini", dir);
-	enum mps_status rc = config_load(&c, path, err);
+	enum mps_status rc = config_load(&c, path, rep);
 	if (rc == MPS_OK)
-		rc = config_finish(&c, err);
+		rc = config_finish(&c, rep);
 	if (rc != MPS_OK)
 		return rc;
 	struct force_series fs = {0};
 	snprintf(path, sizeof path, "%s/forces.csv", dir);
-	if ((rc = stats_read_forces(path, &fs, err)) != MPS_OK)
+	if ((rc = stats_read_forces(path, &fs, rep)) != MPS_OK)
 		return rc;
 	struct force_stats st;
 	memset(&st, 0, sizeof st);
 	rc = stats_analyse(&fs, c.d / c.u, NAN, &st);
 	force_series_free(&fs);
 	if (rc != MPS_OK) {
-		fprintf(err, "%s: %s\n", path, st.note);
+		report_fail(rep, rc, "%s: %s", path, st.note);
 		force_stats_free(&st);
 		return rc;
 	}
@@ -70,8 +70,8 @@ enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
 	if (!st.spectrum.n) { /* steady: a spectrum left by an earlier summary is stale */
 		snprintf(path, sizeof path, "%s/lift_spectrum.csv", dir);
 		if (remove(path) != 0 && errno != ENOENT)
-			fprintf(err, "%s: cannot remove the stale spectrum: %s\n", path,
-				strerror(errno));
+			report_note(rep, "%s: cannot remove the stale spectrum: %s", path,
+				    strerror(errno));
 	}
 	struct summary j;
 	snprintf(path, sizeof path, "%s/summary.json", dir);
@@ -101,7 +101,7 @@ enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
 	summary_num(&j, "cl_rms_last_10_d_u_filtered", st.cl_rms_last_10_d_u_filtered);
 	struct wake_stats w;
 	if (c.body != MPS_BODY_NONE &&
-	    wake_read(dir, (c.means_x_min - c.centre_x) / c.d, 0.5 * c.rho * c.u * c.u, &w, err) ==
+	    wake_read(dir, (c.means_x_min - c.centre_x) / c.d, 0.5 * c.rho * c.u * c.u, &w, rep) ==
 		    MPS_OK) {
 		summary_num(&j, "recirculation_length_over_d", w.recirculation_over_d);
 		static const char *const face_keys[4] = {"cp_mean_face_a", "cp_mean_face_b",

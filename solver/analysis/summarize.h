@@ -8,8 +8,12 @@
 #define MPS_SUMMARIZE_H
 
 #include <stdio.h>
+
+#include "base/report.h"
 #include "base/status.h"
 
-enum mps_status summarize_run(const char *dir, FILE *out, FILE *err) MPS_MUST_CHECK;
+/* The result goes to out as one line per part (NULL: none); a failure, and a note on the
+ * way (a cut last line of forces.csv, a missing means file), to rep (may be NULL). */
+enum mps_status summarize_run(const char *dir, FILE *out, struct report *rep) MPS_MUST_CHECK;
 
 #endif

@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -51,14 +52,11 @@ static int number(const char *s, double *v)
 
 /* Read a '#'-commented CSV whose header is `header`; call row() for each data line. */
 static enum mps_status read_csv(const char *path, const char *header, size_t nfields,
-				int (*row)(char **f, void *ctx), void *ctx, FILE *err)
+				int (*row)(char **f, void *ctx), void *ctx, struct report *rep)
 {
 	FILE *fp = fopen(path, "r");
-	if (!fp) {
-		if (err)
-			fprintf(err, "%s: cannot open: %s\n", path, strerror(errno));
-		return MPS_ERR_INPUT;
-	}
+	if (!fp)
+		return report_fail(rep, MPS_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
 	char *line = NULL, *f[16];
 	size_t cap = 0;
 	long lineno = 0;
@@ -73,19 +71,16 @@ static enum mps_status read_csv(const char *path, const char *header, size_t nfi
 			continue;
 		if (!seen_header) {
 			if (strcmp(line, header) != 0) {
-				if (err)
-					fprintf(err, "%s:%ld: header is not '%s'\n", path, lineno, header);
-				rc = MPS_ERR_INPUT;
+				rc = report_fail(rep, MPS_ERR_INPUT, "%s:%ld: header is not '%s'", path,
+						 lineno, header);
 				break;
 			}
 			seen_header = 1;
 			continue;
 		}
 		if (split(line, f, 16) != nfields || !row(f, ctx)) {
-			if (err)
-				fprintf(err, "%s:%ld: expected %zu numeric fields\n", path, lineno,
-					nfields);
-			rc = MPS_ERR_INPUT;
+			rc = report_fail(rep, MPS_ERR_INPUT, "%s:%ld: expected %zu numeric fields", path,
+					 lineno, nfields);
 			break;
 		}
 	}
@@ -146,7 +141,7 @@ static int surface_row(char **f, void *ctx)
 }
 
 enum mps_status wake_read(const char *dir, double x_min_over_d, double q, struct wake_stats *out,
-			  FILE *err)
+			  struct report *rep)
 {
 	char path[4096];
 	out->recirculation_over_d = out->p_ref = (double)NAN;
@@ -156,7 +151,7 @@ enum mps_status wake_read(const char *dir, double x_min_over_d, double q, struct
 	snprintf(path, sizeof path, "%s/centreline.csv", dir);
 	enum mps_status rc =
 		read_csv(path, "x_m,x_over_d,u_mean_over_u,v_mean_over_u,p_mean_pa,samples", 6,
-			 centreline_row, &lc, err);
+			 centreline_row, &lc, rep);
 	if (rc == MPS_OK) {
 		out->recirculation_over_d = wake_recirculation_length(lc.x, lc.u, lc.n, 0.5);
 		double sum = 0.0;
@@ -173,7 +168,7 @@ enum mps_status wake_read(const char *dir, double x_min_over_d, double q, struct
 	struct face_ctx fc = {{0}, {0}, out->p_ref, q};
 	snprintf(path, sizeof path, "%s/surface_pressure.csv", dir);
 	rc = read_csv(path, "id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples", 8,
-		      surface_row, &fc, err);
+		      surface_row, &fc, rep);
 	for (int k = 0; k < 4 && rc == MPS_OK; k++)
 		out->cp_face[k] = fc.count[k] ? fc.sum[k] / (double)fc.count[k] : (double)NAN;
 	return rc;

@@ -1,5 +1,5 @@
-/* wake.h - the time-mean wake and surface quantities of a body run (issue 3 item 6), read
- * back from the means files so that `mpsflow summarize` recomputes them from a run's outputs:
+/* wake.h - the time-mean wake and surface quantities of a body run, read back from the
+ * means files so that `mpsflow summarize` recomputes them from a run's outputs:
  *   - recirculation length L/D: on the time-mean centreline (centreline.csv), the distance
  *     from the rear face to where u, downstream of its minimum, crosses from negative to
  *     non-negative, by linear interpolation between probes;
@@ -14,7 +14,8 @@
 #define MPS_WAKE_H
 
 #include <stddef.h>
-#include <stdio.h>
+
+#include "base/report.h"
 #include "base/status.h"
 
 /* L from x_rear along samples (x[k], u[k]) in increasing x, behind x_rear; NaN samples are
@@ -32,9 +33,9 @@ struct wake_stats {
 };
 
 /* Read DIR/centreline.csv and DIR/surface_pressure.csv; x_min_over_d = (means.x_min -
- * centre_x)/D, q = 0.5 rho U^2 (Pa). MPS_ERR_INPUT (file and line on err) when a file is
- * missing or malformed. */
+ * centre_x)/D, q = 0.5 rho U^2 (Pa). MPS_ERR_INPUT (reported to rep with file and line;
+ * rep may be NULL) when a file is missing or malformed. */
 enum mps_status wake_read(const char *dir, double x_min_over_d, double q, struct wake_stats *out,
-			  FILE *err) MPS_MUST_CHECK;
+			  struct report *rep) MPS_MUST_CHECK;
 
 #endif

@@ -1,12 +1,18 @@
 /* config.h - a case file (INI, Debian's libinih) resolved into struct config.
  *
- * One table in config.c lists every key once: section, name, type, unit, default, allowed
+ * One table (keys.c) lists every key once: section, name, type, unit, default, allowed
  * range and meaning. Parsing is strict: unknown or duplicate keys, malformed numbers,
- * out-of-range values and inconsistent geometry are reported once, as
+ * out-of-range values and inconsistent geometry are reported once, through the reporting
+ * context (base/report.h), as
  *     FILE:LINE: key 'section.name' = 'VALUE': MESSAGE (allowed: RANGE UNIT)
  * (cross-key checks of config_finish as "FILE: geometry: ...", naming the keys' lines)
  * and return MPS_ERR_INPUT (exit code 2). Overrides (--set section.key=value) are applied
  * after the file, reported as "--set:N" (N = the override's position on the command line).
+ *
+ * The files of case/: config.c (defaults, the parser, --set), finish.c (derived defaults,
+ * cross-key checks, step counts), pipelines.c ([catalyst.NAME] sections), config_write.c
+ * (the resolved configuration and the key table as text), keys.c (the table), values.c
+ * (one value's parsing and text), real_text.c (reals as text).
  *
  * All quantities are SI (m, s, Pa, kg/m^3, m^2/s) unless the key name says "_over_dx"
  * (a multiple of the particle spacing) or the unit column says dimensionless. */
@@ -14,6 +20,7 @@
 #define MPS_CONFIG_H
 
 #include <stdio.h>
+#include "base/report.h"
 #include "base/status.h"
 
 enum mps_xbc { MPS_X_INFLOW_OUTFLOW = 0, MPS_X_PERIODIC = 1 };
@@ -33,7 +40,7 @@ enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
 enum mps_body_surface { MPS_SURFACE_W1 = 0, MPS_SURFACE_HALF_OUT = 1 };
 enum mps_catalyst_error { MPS_CATALYST_CONTINUE = 0, MPS_CATALYST_STOP = 1 };
 
-#define MPS_CONFIG_NKEYS 64    /* keys in the table (config.c checks it) */
+#define MPS_CONFIG_NKEYS 64    /* keys in the table (keys.c checks it) */
 #define MPS_CONFIG_MAX_PIPELINES 8 /* [catalyst.NAME] sections and --catalyst scripts */
 
 /* One in-situ pipeline: a [catalyst.NAME] section, or a --catalyst SCRIPT option (NAME =
@@ -150,19 +157,21 @@ struct config {
 /* Fill every key with its default (derived defaults resolved by config_finish). */
 void config_defaults(struct config *c);
 
-/* Parse a case file into c (which must hold defaults). Errors go to err (one message). */
-enum mps_status config_load(struct config *c, const char *path, FILE *err) MPS_MUST_CHECK;
+/* Parse a case file into c (which must hold defaults). A failure is reported to rep (one
+ * message; rep may be NULL). */
+enum mps_status config_load(struct config *c, const char *path,
+			    struct report *rep) MPS_MUST_CHECK;
 
 /* Apply one "section.key=value" override; index is its position among the overrides. */
 enum mps_status config_set(struct config *c, const char *assignment, int index,
-			   FILE *err) MPS_MUST_CHECK;
+			   struct report *rep) MPS_MUST_CHECK;
 
 /* Add the pipeline of a --catalyst SCRIPT option (index: its position among them). */
 enum mps_status config_add_pipeline(struct config *c, const char *script, int index,
-				    FILE *err) MPS_MUST_CHECK;
+				    struct report *rep) MPS_MUST_CHECK;
 
 /* Resolve derived defaults and check cross-key consistency (geometry, D/dx integer). */
-enum mps_status config_finish(struct config *c, FILE *err) MPS_MUST_CHECK;
+enum mps_status config_finish(struct config *c, struct report *rep) MPS_MUST_CHECK;
 
 /* Index of "section.key" in the table (and in origin[]), -1 if there is none. */
 int config_key_index(const char *section_dot_key);
@@ -173,8 +182,16 @@ void config_print_keys(FILE *f);
 void config_print_keys_markdown(FILE *f);
 
 /* Write the resolved configuration as an INI file, keys that kept their default marked
- * with "; default". */
+ * with "; default", reals in their shortest exact form (case/real_text.h): read back by
+ * config_load and config_finish, it gives the same configuration. */
 void config_write(const struct config *c, FILE *f);
+
+/* Steps of a run of step dt to time.t_end: ceil(t_end / dt), a quotient at most 1e-9
+ * above a whole number counted as that number. */
+long config_total_steps(const struct config *c, double dt);
+/* Steps between the outputs of an interval (s) at step dt: the nearest whole number, at
+ * least 1; 0 when interval <= 0 (no such output). */
+long config_every_steps(double interval, double dt);
 
 /* Derived numbers used everywhere. */
 static inline double config_dx(const struct config *c) { return c->d / c->d_over_dx; }

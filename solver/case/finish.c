@@ -1,0 +1,215 @@
+/* finish.c - a parsed case resolved: derived defaults (times from D/U, the probe grid from
+ * the domain, ...), every value checked against its range once more (it may have been
+ * changed in memory since it was parsed) and the cross-key checks; and the step counts
+ * that follow from the resolved times.
+ *
+ * Each failure gives one message and MPS_ERR_INPUT, naming the case file (or
+ * "(defaults)") and each key's origin:
+ *     FILE: geometry: geometry.centre_x = 3 m (line 2) lies outside the domain (allowed: ...)
+ * (also "flow:", "time:", "mps:" and "catalyst:"). */
+#include "case/config_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+#define OFF(member) offsetof(struct config, member)
+
+static int is_set(const struct config *c, size_t offset)
+{
+	return c->origin[key_at(offset)] != 0;
+}
+
+struct text { char s[48]; };
+
+/* Where a key got its value: "line 5", "--set:2" or "default". */
+static struct text where(const struct config *c, size_t offset)
+{
+	struct text t;
+	const int o = c->origin[key_at(offset)];
+
+	if (o > 0)
+		snprintf(t.s, sizeof t.s, "line %d", o);
+	else if (o < 0)
+		snprintf(t.s, sizeof t.s, "--set:%d", -o - 1);
+	else
+		snprintf(t.s, sizeof t.s, "default");
+	return t;
+}
+
+/* The case file's base name without .ini, other characters than a name's replaced. */
+static void derive_name(struct config *c)
+{
+	const char *slash = strrchr(c->path, '/'), *base = slash ? slash + 1 : c->path;
+	size_t n = strlen(base);
+
+	if (n >= 4 && strcmp(base + n - 4, ".ini") == 0)
+		n -= 4;
+	if (n >= sizeof c->name)
+		n = sizeof c->name - 1;
+	for (size_t i = 0; i < n; i++)
+		c->name[i] = config_name_char((unsigned char)base[i]) ? base[i] : '_';
+	c->name[n] = '\0';
+	if (n == 0)
+		snprintf(c->name, sizeof c->name, "case");
+}
+
+static double real_at(const struct config *c, size_t offset)
+{
+	return *(const double *)(const void *)((const char *)c + offset);
+}
+
+/* The body centre along one axis: inside the domain and, unless the axis is periodic,
+ * at least D/2 + re_l from both ends, else the body or its Laplacian stencil would
+ * reach a wall, the inlet or the outlet. */
+static int centre_ok(const struct config *c, const char *file, struct report *rep,
+		     size_t centre_off, size_t extent_off, int periodic, const char *lo_end,
+		     const char *hi_end)
+{
+	const char *key = config_keys[key_at(centre_off)].name;
+	const char *ext = config_keys[key_at(extent_off)].name;
+	const double centre = real_at(c, centre_off), extent = real_at(c, extent_off);
+	const double dx = config_dx(c), margin = 0.5 * c->d + c->re_l_over_dx * dx;
+	const double gap = fmin(centre, extent - centre);
+	const char *end = centre < extent - centre ? lo_end : hi_end;
+	char msg[1024] = "";
+
+	if (!(centre < extent)) {
+		report_fail(rep, MPS_ERR_INPUT, "%s: geometry: geometry.%s = %g m (%s) lies outside "
+			    "the domain (allowed: 0 < %s < geometry.%s = %g m (%s))", file, key,
+			    centre, where(c, centre_off).s, key, ext, extent,
+			    where(c, extent_off).s);
+		return 0;
+	}
+	if (periodic || gap >= margin - 1e-9 * dx)
+		return 1;
+	config_cat(msg, sizeof msg, "%s: geometry: geometry.%s = %g m (%s) is %g m from the %s: "
+		   "the body would touch it (allowed: D/2 + re_l_over_dx dx = %g m or more from "
+		   "both ends, ", file, key, centre, where(c, centre_off).s, gap, end, margin);
+	if (extent < 2 * margin)
+		config_cat(msg, sizeof msg, "impossible as geometry.%s = %g m (%s) < %g m)", ext,
+			   extent, where(c, extent_off).s, 2 * margin);
+	else
+		config_cat(msg, sizeof msg, "%g <= %s <= %g m)", margin, key, extent - margin);
+	report_fail(rep, MPS_ERR_INPUT, "%s", msg);
+	return 0;
+}
+
+/* A periodic direction must hold the Laplacian stencil and its image without overlap. */
+static int periodic_ok(const struct config *c, const char *file, struct report *rep,
+		       size_t offset)
+{
+	const char *extent_key = config_keys[key_at(offset)].name;
+	const double dx = config_dx(c), extent = real_at(c, offset);
+	const int need = 2 * (int)ceil(c->re_l_over_dx) + 1;
+
+	if (extent / dx >= need - 1e-9)
+		return 1;
+	report_fail(rep, MPS_ERR_INPUT, "%s: geometry: geometry.%s = %g m (%s) holds %g spacings "
+		    "dx = %g m, too few for a periodic direction (allowed: %s >= (2 "
+		    "ceil(re_l_over_dx) + 1) dx = %g m)", file, extent_key, extent,
+		    where(c, offset).s, extent / dx, dx, extent_key, need * dx);
+	return 0;
+}
+
+enum mps_status config_finish(struct config *c, struct report *rep)
+{
+	const char *file = c->path[0] ? c->path : "(defaults)";
+	char text[128], allowed[512];
+	const char *why;
+
+	if (is_set(c, OFF(re))) {
+		if (is_set(c, OFF(u)))
+			return report_fail(rep, MPS_ERR_INPUT, "%s: flow: flow.re = %g (%s) and flow.u "
+					   "= %g m/s (%s) are both set (allowed: one of them; the "
+					   "other follows from D and nu)", file, c->re,
+					   where(c, OFF(re)).s, c->u, where(c, OFF(u)).s);
+		c->u = c->re * c->nu / c->d;
+	}
+	c->re = c->u * c->d / c->nu;
+	const double D = c->d, U = c->u;
+	if (!(U > 0) && !(c->dt > 0))
+		return report_fail(rep, MPS_ERR_INPUT, "%s: time: flow.u = %g m/s (%s) needs a fixed "
+				   "step, but time.dt = %g s (%s) (allowed: flow.u > 0, or time.dt "
+				   "> 0)", file, U, where(c, OFF(u)).s, c->dt, where(c, OFF(dt)).s);
+	if (!is_set(c, OFF(name)))
+		derive_name(c);
+	if (!is_set(c, OFF(t_end))) {
+		if (!(U > 0))
+			return report_fail(rep, MPS_ERR_INPUT, "%s: time: time.t_end must be set as "
+					   "flow.u = 0 (%s) (allowed: t_end > 0 s; its default 50 "
+					   "D/U needs U > 0)", file, where(c, OFF(u)).s);
+		c->t_end = 50 * D / U;
+	}
+	if (!is_set(c, OFF(ramp_time)))
+		c->ramp_time = U > 0 ? 2 * D / U : 0;
+	if (!is_set(c, OFF(snapshot_interval)))
+		c->snapshot_interval = U > 0 ? 10 * D / U : c->t_end / 5;
+	if (!is_set(c, OFF(checkpoint_interval)))
+		c->checkpoint_interval = U > 0 ? 20 * D / U : c->t_end / 2.5;
+	if (!is_set(c, OFF(outlet_band_over_dx)))
+		c->outlet_band_over_dx = c->re_l_over_dx + 1;
+	if (!is_set(c, OFF(kick_time)))
+		c->kick_time = c->body != MPS_BODY_NONE && U > 0 ? 5 * D / U : 0;
+	if (!is_set(c, OFF(means_start)))
+		c->means_start = c->t_end / 2;
+	if (!is_set(c, OFF(means_dx)))
+		c->means_dx = D / 10;
+	if (!is_set(c, OFF(means_x_max)))
+		c->means_x_max = c->length;
+	if (!is_set(c, OFF(means_y_max)))
+		c->means_y_max = c->height;
+	if (!is_set(c, OFF(catalyst_interval)))
+		c->catalyst_interval = U > 0 ? D / U : c->t_end / 10;
+
+	/* Values may have been changed in memory since they were parsed; derived ones are new. */
+	for (size_t i = 0; i < NKEYS; i++) {
+		why = NULL;
+		if (key_valid(&config_keys[i], c, &why))
+			continue;
+		key_format(&config_keys[i], c, text, sizeof text);
+		key_allowed_text(&config_keys[i], allowed, sizeof allowed);
+		return report_fail(rep, MPS_ERR_INPUT, "%s: key '%s.%s' = %s (%s): %s (allowed: %s)",
+				   file, config_keys[i].section, config_keys[i].name, text,
+				   where(c, config_keys[i].offset).s, why, allowed);
+	}
+
+	if (fabs(c->d_over_dx - round(c->d_over_dx)) >= 1e-9)
+		return report_fail(rep, MPS_ERR_INPUT, "%s: geometry: geometry.d_over_dx = %.17g (%s) "
+				   "must be a whole number, the body spans whole spacings (allowed: "
+				   "whole number in [2, 400])", file, c->d_over_dx,
+				   where(c, OFF(d_over_dx)).s);
+	for (int g = 0; g < 2; g++) {
+		const double re = g ? c->re_g_over_dx : c->re_n_over_dx;
+		const char *key = g ? "re_g_over_dx" : "re_n_over_dx";
+
+		if (re > c->re_l_over_dx)
+			return report_fail(rep, MPS_ERR_INPUT, "%s: mps: mps.%s = %g (%s) exceeds "
+					   "mps.re_l_over_dx = %g (%s) (allowed: %s <= re_l_over_dx)",
+					   file, key, re,
+					   where(c, g ? OFF(re_g_over_dx) : OFF(re_n_over_dx)).s,
+					   c->re_l_over_dx, where(c, OFF(re_l_over_dx)).s, key);
+	}
+	if ((c->x_boundary == MPS_X_PERIODIC && !periodic_ok(c, file, rep, OFF(length))) ||
+	    (c->y_boundary == MPS_Y_PERIODIC && !periodic_ok(c, file, rep, OFF(height))))
+		return MPS_ERR_INPUT;
+	if (!centre_ok(c, file, rep, OFF(centre_x), OFF(length), c->x_boundary == MPS_X_PERIODIC,
+		       "inlet at x = 0", "outlet at x = length") ||
+	    !centre_ok(c, file, rep, OFF(centre_y), OFF(height), c->y_boundary == MPS_Y_PERIODIC,
+		       "wall at y = 0", "wall at y = height"))
+		return MPS_ERR_INPUT;
+	return pipelines_finish(c, file, rep);
+}
+
+
+long config_total_steps(const struct config *c, double dt)
+{
+	return (long)ceil(c->t_end / dt - 1e-9);
+}
+
+long config_every_steps(double interval, double dt)
+{
+	if (interval <= 0.0)
+		return 0;
+	long k = lround(interval / dt);
+	return k < 1 ? 1 : k;
+}

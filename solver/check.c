@@ -1,0 +1,101 @@
+/* check.c - `mpsflow check CASE` (see check.h).
+ *
+ * Positions on the lattice (centre + (k + offset) dx) are printed snapped
+ * (case/real_text.h): within a few ulps of the domain size of zero, or of a short decimal,
+ * the computed sum carries round-off noise (a piston front at 0 computes as -1.1e-16 m)
+ * that says nothing about the case. */
+#include "check.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "case/real_text.h"
+#include "physics/sim.h"
+
+/* sim_create reports to a FILE: its message is taken from a memory stream and passed on. */
+static enum mps_status lattice(const struct config *cfg, struct sim **s, struct report *rep)
+{
+	char *text = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&text, &len);
+	if (!f)
+		return report_fail(rep, MPS_ERR_SYSTEM, "check: cannot open a memory stream");
+	enum mps_status rc = sim_create(cfg, s, f);
+	fclose(f);
+	while (len > 0 && text[len - 1] == '\n')
+		text[--len] = '\0';
+	if (rc != MPS_OK)
+		report_fail(rep, rc, "%s", text);
+	else if (len > 0)
+		report_note(rep, "%s", text);
+	free(text);
+	return rc;
+}
+
+enum mps_status check_case(const struct config *cfg, FILE *out, struct report *rep)
+{
+	struct sim *s = NULL;
+	enum mps_status rc = lattice(cfg, &s, rep);
+	if (rc != MPS_OK)
+		return rc;
+	const struct geometry *g = &s->geo;
+	const double du = cfg->d / cfg->u, dx = g->dx;
+	/* a few ulps of the domain size */
+	const double tol = 4.0 * DBL_EPSILON * fmax(cfg->length, cfg->height);
+#define SNAP(v) real_text_snap((v), tol)
+	fprintf(out, "; resolved configuration\n");
+	config_write(cfg, out);
+	fprintf(out, "\n; lattice and snapped extents (m)\n");
+	fprintf(out, ";   dx = %.9g m (D/dx = %g), lattice offset %.1f dx (body-aligned)\n", dx,
+		cfg->d_over_dx, g->offset);
+	if (cfg->x_boundary == MPS_X_INFLOW_OUTFLOW)
+		fprintf(out, ";   piston front x = %.9g m (nominal 0), first fluid column x = %.9g, "
+			     "outlet x_exit = %.9g, outlet band from x = %.9g\n",
+			SNAP(g->piston_front0), SNAP(g->x_min), SNAP(g->x_max), SNAP(g->band_start));
+	else
+		fprintf(out, ";   periodic x: [%.9g, %.9g) m, %.0f columns\n", SNAP(g->x_min),
+			SNAP(g->x_max), (g->x_max - g->x_min) / dx);
+	if (cfg->y_boundary != MPS_Y_PERIODIC)
+		fprintf(out, ";   wall W1 rows y = %.9g and %.9g m (nominal 0 and %.9g): channel "
+			     "%.9g m = %.4f D, %zu fluid rows\n",
+			SNAP(g->y_wall_lo), SNAP(g->y_wall_hi), cfg->height,
+			SNAP(g->y_wall_hi - g->y_wall_lo), (g->y_wall_hi - g->y_wall_lo) / cfg->d,
+			g->n_col);
+	else
+		fprintf(out, ";   periodic y: [%.9g, %.9g) m, %zu rows\n", SNAP(g->y_wall_lo),
+			SNAP(g->y_wall_hi), g->n_col);
+#undef SNAP
+	fprintf(out, "\n; particles\n;   fluid %zu, wall W1 %zu, dummy WD %zu, ghost pool %zu, "
+		     "capacity %zu\n", g->n_fluid0, g->n_wall1, g->n_dummy, g->n_pool, s->p->capacity);
+	fprintf(out, ";   n0 = %.6f (re_n), %.6f (re_g), %.6f (re_l); lambda_l = %.6f dx^2\n",
+		s->n0_n, s->n0_g, s->n0_l, s->lambda_l / (dx * dx));
+	fprintf(out, ";   memory estimate %.1f MB\n", (double)sim_memory_bytes(s) / 1e6);
+	long steps = config_total_steps(cfg, s->dt);
+	fprintf(out, "\n; time\n;   dt from CFL %.6g s, viscous limit %.6g s, %s dt = %.9g s = "
+		     "%.6g D/U\n",
+		s->dt_cfl, s->dt_visc, cfg->dt > 0.0 ? "set" : "chosen", s->dt, s->dt / du);
+	fprintf(out, ";   t_end = %.9g s = %.4g D/U: %ld steps; Re = %.6g\n", cfg->t_end,
+		cfg->t_end / du, steps, config_re(cfg));
+	long se = config_every_steps(cfg->snapshot_interval, s->dt);
+	long ce = config_every_steps(cfg->checkpoint_interval, s->dt);
+	size_t active = s->p->capacity - g->n_pool;
+	double snap_bytes = (double)active * 91.0 + 4096.0;
+	long nsnap = se ? steps / se + 1 : 0;
+	fprintf(out, "\n; outputs\n;   snapshots every %ld steps: %ld files, %.2f MB each, "
+		     "%.1f MB per run\n",
+		se, nsnap, snap_bytes / 1e6, snap_bytes * (double)nsnap / 1e6);
+	fprintf(out, ";   checkpoints every %ld steps (and at the end), %.1f MB each\n", ce,
+		(double)s->p->capacity * (9 * 8 + 8 + 3) / 1e6);
+	fprintf(out, ";   diagnostics.csv: one row per step, about %.1f MB per run\n",
+		(double)steps * 230.0 / 1e6);
+	for (int k = 0; k < cfg->n_pipelines; k++) {
+		const struct config_pipeline *pl = &cfg->pipelines[k];
+		long pe = config_every_steps(pl->interval, s->dt);
+		fprintf(out, ";   in-situ pipeline '%s' every %ld steps (%ld calls): %s\n", pl->name,
+			pe, steps / pe + 1, pl->script_path);
+	}
+	sim_destroy(&s);
+	return MPS_OK;
+}
