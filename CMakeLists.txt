@@ -48,12 +48,8 @@ add_custom_target(mpsflow_version
   COMMENT "mpsflow commit stamp")
 
 add_subdirectory(solver)
-if(MPSFLOW_CATALYST)
-  add_subdirectory(adaptors)
-  target_link_libraries(mpsflow_core PUBLIC mpsflow_catalyst)
-  target_compile_definitions(mpsflow_core PRIVATE MPSFLOW_HAVE_CATALYST=1)
-  target_compile_definitions(mpsflow PRIVATE MPSFLOW_HAVE_CATALYST=1)
-endif()
+add_subdirectory(adaptors) # the Catalyst adaptor, or its stub without MPSFLOW_CATALYST
+target_link_libraries(mpsflow_core PUBLIC mpsflow_catalyst)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,5 +1,14 @@
-# The Catalyst adaptor (MPSFLOW_CATALYST=ON): one C++ file over Debian's ParaView 5.11
-# legacy Catalyst behind a C header. ParaView's CMake config names link targets of VTK's
+# The in-situ interface (catalyst.h). With MPSFLOW_CATALYST=ON: one C++ file over Debian's
+# ParaView 5.11 legacy Catalyst; without it, catalyst_stub.c, which refuses any pipeline, so
+# the run loop has no build switch.
+if(NOT MPSFLOW_CATALYST)
+  add_library(mpsflow_catalyst STATIC catalyst_stub.c)
+  target_include_directories(mpsflow_catalyst PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(mpsflow_catalyst PUBLIC mpsflow_physics)
+  return()
+endif()
+
+# ParaView's CMake config names link targets of VTK's
 # third-party modules that it does not itself find (Freetype, X11, GLEW, LibXml2, Boost,
 # NetCDF, HDF5 HL); finding them first lets it generate (../shared/design/platform.md).
 set(CMAKE_CXX_STANDARD 17)

@@ -13,12 +13,13 @@
  * capacity at creation, so no memory is allocated per call. */
 #include "catalyst.h"
 
+#include "base/clock.h"
+
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <string>
 #include <vector>
 
@@ -43,12 +44,7 @@ static_assert(sizeof(vtkIdType) == sizeof(int64_t) && sizeof(vtkTypeInt64) == si
 
 namespace {
 
-double wall_now()
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
+double wall_now() { return clock_seconds(); }
 
 struct pipeline {
 	std::string name, script;
@@ -101,30 +97,29 @@ static vtkSmartPointer<A> borrowed(const char *name, T *data, vtkIdType n)
 extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, size_t n,
 					   const char *out_dir, size_t capacity,
 					   const struct catalyst_case *info,
-					   struct catalyst **out, FILE *err)
+					   struct catalyst **out, struct report *r)
 {
 	*out = nullptr;
 	const double t0 = wall_now();
 	for (size_t k = 0; k < n; k++) {
 		FILE *f = fopen(specs[k].script, "r");
 		if (!f) {
-			fprintf(err, "catalyst: pipeline '%s': script %s: cannot read: %s\n",
-				specs[k].name, specs[k].script, strerror(errno));
-			return MPS_ERR_INPUT;
+			return report_fail(r, MPS_ERR_INPUT,
+					   "catalyst: pipeline '%s': script %s: cannot read: %s",
+					   specs[k].name, specs[k].script, strerror(errno));
 		}
 		fclose(f);
 	}
-	if (mkdir_p(out_dir) != 0) {
-		fprintf(err, "%s: cannot create folder: %s\n", out_dir, strerror(errno));
-		return MPS_ERR_SYSTEM;
-	}
+	if (mkdir_p(out_dir) != 0)
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: cannot create folder: %s", out_dir,
+				   strerror(errno));
 	/* Extractors write relative to ParaView's extracts output directory; this variable
 	 * overrides what a script sets, so every script writes into the run's folder. */
 	setenv("PARAVIEW_OVERRIDE_EXTRACTS_OUTPUT_DIRECTORY", out_dir, 1);
 
 	auto *c = new (std::nothrow) catalyst;
 	if (!c)
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "catalyst: out of memory");
 	try {
 		c->out_dir = out_dir;
 		c->info = *info;
@@ -135,7 +130,8 @@ extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, si
 		c->connect.assign(capacity, 0);
 	} catch (...) {
 		delete c;
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "catalyst: out of memory for %zu particles",
+				   capacity);
 	}
 	for (size_t k = 0; k < n; k++) {
 		pipeline pl;
@@ -146,8 +142,9 @@ extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, si
 		pl.processor->Initialize();
 		vtkNew<vtkCPPythonScriptV2Pipeline> script;
 		if (!script->Initialize(pl.script.c_str())) {
-			fprintf(err, "catalyst: pipeline '%s': script %s could not be prepared\n",
-				pl.name.c_str(), pl.script.c_str());
+			report_fail(r, MPS_ERR_INPUT,
+				    "catalyst: pipeline '%s': script %s could not be prepared",
+				    pl.name.c_str(), pl.script.c_str());
 			delete c;
 			return MPS_ERR_INPUT;
 		}
@@ -236,13 +233,14 @@ static void fill_grid(struct catalyst *c, const struct particles *p, long step, 
 }
 
 extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, double time,
-					    const struct particles *p, int *failed, FILE *err)
+					    const struct particles *p, int *failed, struct report *r)
 {
 	*failed = 0;
 	if (!catalyst_due(c, step))
 		return MPS_OK;
 	if (p->count > c->capacity)
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "catalyst: %zu particles exceed the "
+				   "adaptor's capacity %zu", p->count, c->capacity);
 	const double t0 = wall_now();
 	fill_grid(c, p, step, time);
 	vtkCPDataDescription *d = c->description;
@@ -270,13 +268,13 @@ extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, doubl
 		if (!pl.loaded) {
 			/* The first call imports the script: it did not load, it never will. */
 			pl.dead = 1;
-			fprintf(err, "catalyst: pipeline '%s' (script %s): the script failed to load "
-				"at step %ld (Python traceback above); the pipeline is switched off\n",
-				pl.name.c_str(), pl.script.c_str(), step);
+			report_note(r, "catalyst: pipeline '%s' (script %s): the script failed to "
+				    "load at step %ld (Python traceback above); the pipeline is "
+				    "switched off", pl.name.c_str(), pl.script.c_str(), step);
 		} else {
-			fprintf(err, "catalyst: pipeline '%s' (script %s): Python error at step %ld, "
-				"t = %.6g s (traceback above)\n", pl.name.c_str(), pl.script.c_str(),
-				step, time);
+			report_note(r, "catalyst: pipeline '%s' (script %s): Python error at step "
+				    "%ld, t = %.6g s (traceback above)", pl.name.c_str(),
+				    pl.script.c_str(), step, time);
 		}
 	}
 	c->cost.execute_s += wall_now() - t0;

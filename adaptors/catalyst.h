@@ -3,7 +3,10 @@
  * Plain C over one C++ file (catalyst.cxx, Debian's ParaView 5.11 legacy Catalyst:
  * vtkCPProcessor + vtkCPPythonScriptV2Pipeline, ParaView 5.9+ style Python scripts). The
  * solver includes this header only; no VTK header reaches C code. Built with
- * -DMPSFLOW_CATALYST=ON (MPSFLOW_HAVE_CATALYST is then defined for the solver).
+ * -DMPSFLOW_CATALYST=ON; without it catalyst_stub.c implements the same functions, and
+ * catalyst_create with a pipeline refuses (MPS_ERR_INPUT: "this build has no Catalyst"),
+ * so the run loop is the same in both builds. Failures and the pipelines' Python errors
+ * are reported through the caller's reporting context (base/report.h).
  *
  * What a script sees: one source named "input" (TrivialProducer(registrationName='input')),
  * a vtkPolyData whose points are all particle slots 0 .. count-1 (x, y, 0) and whose
@@ -24,17 +27,21 @@
 #include <stddef.h>
 #include <stdio.h>
 #include "physics/particles.h"
-#include "base/status.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+#include "base/report.h"
+#include "base/status.h"
 
 /* One pipeline: a script and the steps it runs at (step % every == 0). */
 struct catalyst_spec {
 	const char *name;   /* shown in messages and summary keys */
 	const char *script; /* path of the Catalyst Python script */
 	long every;         /* steps between calls, >= 1 */
+	const char *origin; /* where it was asked for, for messages: "FILE:LINE: [catalyst.NAME]"
+			     * or "--catalyst SCRIPT" */
 };
 
 /* Time spent in Catalyst (wall s) and calls, per pipeline and in all. */
@@ -60,19 +67,20 @@ struct catalyst;
 
 /* Start Catalyst with n pipelines writing extracts under out_dir (created if missing);
  * capacity is the particle pool's, so no buffer grows in the time loop. A script that
- * cannot be read or does not load is reported with its name and gives MPS_ERR_INPUT. */
+ * cannot be read or does not load is reported with its name and gives MPS_ERR_INPUT; so
+ * does any pipeline in a build without Catalyst (nothing is created then). */
 enum mps_status catalyst_create(const struct catalyst_spec *specs, size_t n,
 				const char *out_dir, size_t capacity,
 				const struct catalyst_case *info,
-				struct catalyst **out, FILE *err) MPS_MUST_CHECK;
+				struct catalyst **out, struct report *r) MPS_MUST_CHECK;
 
-/* Run the pipelines due at this step. A pipeline whose Python code fails is reported
+/* Run the pipelines due at this step. A pipeline whose Python code fails is noted in r
  * (pipeline name, script, step; ParaView prints the traceback before) and counted;
  * *failed receives the number that failed this call. Returns MPS_OK unless the adaptor
  * itself fails (MPS_ERR_SYSTEM). */
 enum mps_status catalyst_execute(struct catalyst *c, long step, double time,
 				 const struct particles *p, int *failed,
-				 FILE *err) MPS_MUST_CHECK;
+				 struct report *r) MPS_MUST_CHECK;
 
 /* Whether any pipeline is due at this step (so the caller may skip work). */
 int catalyst_due(const struct catalyst *c, long step);

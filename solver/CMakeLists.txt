@@ -49,6 +49,7 @@ add_library(mpsflow_io STATIC
   io/checkpoint.c
   io/diagnostics.c
   io/summary.c
+  io/output.c
 )
 target_compile_definitions(mpsflow_io PRIVATE ${MPS_DEFS})
 target_link_libraries(mpsflow_io PUBLIC mpsflow_physics PRIVATE mpsflow_hdf5)

@@ -6,7 +6,7 @@
  * of Step 13) is the row "other", so the shares add up to 1. Output and in-situ rows are 0:
  * a bench writes nothing, and the Catalyst adaptor is not called (the row is reserved).
  *
- * Figures (issue 4): s_per_step = wall / steps; s_per_d_u = s_per_step (D/U) / dt, the wall
+ * Figures: s_per_step = wall / steps; s_per_d_u = s_per_step (D/U) / dt, the wall
  * seconds per unit of simulated time; particles = fluid particles when the timed steps begin
  * (the count `mpsflow check` reports for a case started from rest); particle_steps_per_s =
  * particles / s_per_step; ppe_fraction = (assembly + solve) / step; peak_rss_mb =
@@ -19,8 +19,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
-#include <time.h>
 
+#include "base/clock.h"
 #include "io/checkpoint.h"
 #include "analysis/means.h"
 #include "physics/sim.h"
@@ -45,13 +45,6 @@ static const char *const phase_names[PH_COUNT][2] = {
 	{"output", "output"},
 	{"in-situ (Catalyst, reserved)", "insitu"},
 };
-
-static double now_s(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static const char *ppe_word(enum mps_ppe_solver m)
 {
@@ -109,49 +102,48 @@ static void line_str(struct line *l, const char *key, const char *v)
 /* Load a checkpoint of this case into s: the same reader `mpsflow run --restart` uses. The
  * time means ride in the checkpoint; they are read (so a checkpoint of another means grid
  * is refused as it would be by run) and then dropped: a bench samples none. */
-static enum mps_status load_checkpoint(struct sim *s, const char *path, FILE *err)
+static enum mps_status load_checkpoint(struct sim *s, const char *path, struct report *r)
 {
 	struct means *m = NULL;
 	int64_t *snap = NULL;
 	size_t n_snap = 0;
 	void *mstate = NULL;
-	enum mps_status rc = means_create(s, &m);
+	enum mps_status rc = means_create(s, &m, r);
 	if (rc != MPS_OK)
 		return rc;
 	size_t bytes = means_state_bytes(m);
 	if (!(mstate = malloc(bytes ? bytes : 1)))
-		rc = MPS_ERR_SYSTEM;
+		rc = report_fail(r, MPS_ERR_SYSTEM, "mpsflow bench: out of memory");
 	if (rc == MPS_OK)
-		rc = checkpoint_read(path, s, &snap, &n_snap, mstate, bytes, err);
+		rc = checkpoint_read(path, s, &snap, &n_snap, mstate, bytes, r);
 	if (rc == MPS_OK)
-		rc = means_state_load(m, mstate, bytes);
+		rc = means_state_load(m, mstate, bytes, r);
 	free(snap);
 	free(mstate);
 	means_destroy(&m);
 	return rc;
 }
 
-static enum mps_status step_or_report(struct sim *s, FILE *err)
+/* The one place the bench advances the simulation (sim_step(s, r) reports its own). */
+static enum mps_status step_or_report(struct sim *s, struct report *r)
 {
 	enum mps_status rc = sim_step(s);
-	if (rc != MPS_OK)
-		fprintf(err, "mpsflow bench: %s\n", s->fail_message);
-	return rc;
+	return rc == MPS_OK ? rc : report_fail(r, rc, "mpsflow bench: %s", s->fail_message);
 }
 
 enum mps_status bench_case(const struct config *cfg, const struct bench_options *o, FILE *out,
-			   FILE *err)
+			   struct report *r)
 {
 	struct sim *s = NULL;
-	enum mps_status rc = sim_create(cfg, &s, err);
+	enum mps_status rc = sim_create(cfg, &s, r->sink);
 	if (rc != MPS_OK)
 		return rc;
-	if (o->restart && (rc = load_checkpoint(s, o->restart, err)) != MPS_OK)
+	if (o->restart && (rc = load_checkpoint(s, o->restart, r)) != MPS_OK)
 		goto done;
 	const double du = cfg->d / cfg->u;
 	const double t_start = sim_time(s);
 	for (long k = 0; k < o->warmup && rc == MPS_OK; k++)
-		rc = step_or_report(s, err);
+		rc = step_or_report(s, r);
 	if (rc != MPS_OK)
 		goto done;
 
@@ -162,10 +154,10 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	struct ppe_direct_counts dc0, dc1;
 	ppe_get_direct_counts(s->ppe, &dc0);
 	for (long k = 0; k < o->steps; k++) {
-		const double t0 = now_s();
-		if ((rc = step_or_report(s, err)) != MPS_OK)
+		const double t0 = clock_seconds();
+		if ((rc = step_or_report(s, r)) != MPS_OK)
 			goto done;
-		const double dt_wall = now_s() - t0;
+		const double dt_wall = clock_seconds() - t0;
 		const struct sim_diag *d = &s->diag;
 		const double parts[PH_BOUNDARY + 1] = {d->t_neighbours, d->t_predict, d->t_collision,
 						       d->t_density,    d->t_assemble, d->t_solve,
@@ -269,8 +261,7 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	line_str(&l, "commit", mpsflow_commit);
 	line_str(&l, "build_type", MPSFLOW_BUILD_TYPE);
 	if (l.len >= sizeof l.buf) {
-		fprintf(err, "mpsflow bench: JSON line too long\n");
-		rc = MPS_ERR_SYSTEM;
+		rc = report_fail(r, MPS_ERR_SYSTEM, "mpsflow bench: JSON line too long");
 		goto done;
 	}
 	fprintf(out, "%s}\n", l.buf);

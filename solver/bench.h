@@ -1,4 +1,4 @@
-/* bench.h - `mpsflow bench`: the step timed phase by phase (issue 4, scope 1).
+/* bench.h - `mpsflow bench`: the step timed phase by phase.
  *
  * Builds the sim from the case, or continues from a checkpoint of the same case (a developed
  * wake: at rest the PPE converges in a few iterations and the numbers mean little), runs
@@ -11,6 +11,7 @@
 
 #include <stdio.h>
 #include "case/config.h"
+#include "base/report.h"
 #include "base/status.h"
 
 struct bench_options {
@@ -19,9 +20,9 @@ struct bench_options {
 	long warmup;         /* untimed steps before them, >= 0 (command line default 5) */
 };
 
-/* The report goes to out; failures (bad checkpoint, numerical failure) are reported on err
- * and returned as their status. */
+/* The report goes to out; failures (bad checkpoint, numerical failure) are reported
+ * through r and returned as their status. */
 enum mps_status bench_case(const struct config *cfg, const struct bench_options *o, FILE *out,
-			   FILE *err) MPS_MUST_CHECK;
+			   struct report *r) MPS_MUST_CHECK;
 
 #endif

@@ -10,6 +10,7 @@
 #include "case/config.h"
 #include "run.h"
 #include "analysis/summarize.h"
+#include "base/report.h"
 #include "base/version.h"
 
 static const char USAGE[] =
@@ -150,27 +151,13 @@ int main(int argc, char **argv)
 		rc = config_finish(&cfg, stderr);
 	if (rc != MPS_OK)
 		return mps_exit_code(rc);
-#ifndef MPSFLOW_HAVE_CATALYST
-	if (is_run && cfg.n_pipelines > 0) {
-		const struct config_pipeline *pl = &cfg.pipelines[0];
-		char where[1100];
-		if (pl->line > 0)
-			snprintf(where, sizeof where, "%s:%d: [catalyst.%s]", case_path, pl->line,
-				 pl->name);
-		else
-			snprintf(where, sizeof where, "--catalyst %s", pl->script);
-		fprintf(stderr, "mpsflow: %s: this build has no Catalyst (allowed: no --catalyst "
-			"and no [catalyst.NAME] section; rebuild with -DMPSFLOW_CATALYST=ON for "
-			"in-situ pipelines)\n", where);
-		return 2;
-	}
-#endif
 
+	struct report report = report_to(stderr);
 	if (is_check)
 		return mps_exit_code(run_check(&cfg, stdout, stderr));
 	if (is_bench) {
 		bo.restart = o.restart;
-		return mps_exit_code(bench_case(&cfg, &bo, stdout, stderr));
+		return mps_exit_code(bench_case(&cfg, &bo, stdout, &report));
 	}
 
 	char command[4096];
@@ -180,5 +167,7 @@ int main(int argc, char **argv)
 		len += (size_t)snprintf(command + len, sizeof command - len, "%s%s", a ? " " : "",
 					argv[a]);
 	o.command = command;
-	return mps_exit_code(run_case(&cfg, &o, stderr));
+	o.progress = stderr;
+	o.fail_write = getenv("MPSFLOW_FAIL_WRITE");
+	return mps_exit_code(run_case(&cfg, &o, &report));
 }

@@ -88,10 +88,10 @@ enum mps_status remap_fields(const struct particles *src, const struct neighbour
 }
 
 enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct remap_counts *counts,
-				      FILE *err)
+				      struct report *r)
 {
 	struct checkpoint_info ck;
-	enum mps_status rc = checkpoint_peek(path, &ck, err);
+	enum mps_status rc = checkpoint_peek(path, &ck, r);
 	if (rc != MPS_OK)
 		return rc;
 	const double t = ck.time;
@@ -102,25 +102,23 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 	c.re_n_over_dx = ck.re_n_over_dx, c.re_g_over_dx = ck.re_g_over_dx;
 	c.re_l_over_dx = ck.re_l_over_dx, c.wall_layers = ck.wall_layers;
 	struct sim *src = NULL;
-	if ((rc = sim_create(&c, &src, err)) != MPS_OK) {
-		fprintf(err, "%s: cannot set up the case at the checkpoint's D/dx = %g, dt = %g s\n",
-			path, ck.d_over_dx, ck.dt);
-		return rc;
-	}
+	if ((rc = sim_create(&c, &src, r->sink)) != MPS_OK)
+		return report_fail(r, rc, "%s: cannot set up the case at the checkpoint's D/dx = %g, "
+				   "dt = %g s", path, ck.d_over_dx, ck.dt);
 	int64_t *snaps = NULL;
 	size_t n_snap = 0;
-	rc = checkpoint_read(path, src, &snaps, &n_snap, NULL, 0, err);
+	rc = checkpoint_read(path, src, &snaps, &n_snap, NULL, 0, r);
 	free(snaps);
 	if (rc != MPS_OK)
-		fprintf(err, "%s: --init-from takes a checkpoint of the same domain, body "
-			     "and boundaries; D/dx, dt, radii and wall layers may differ\n", path);
+		report_fail(r, rc, "%s: --init-from takes a checkpoint of the same domain, body "
+			    "and boundaries; D/dx, dt, radii and wall layers may differ", path);
 	size_t worst = 0;
 	if (rc == MPS_OK && (rc = neighbours_build(src->nb, src->p, &worst)) != MPS_OK)
-		fprintf(err, "%s: too many neighbours round particle %lld of the checkpoint\n", path,
-			(long long)src->p->id[worst]);
+		report_fail(r, rc, "%s: too many neighbours round particle %lld of the checkpoint",
+			    path, (long long)src->p->id[worst]);
 	if (rc == MPS_OK) {
 		if ((rc = remap_fields(src->p, src->nb, 2.1 * src->geo.dx, s->p, counts)) != MPS_OK)
-			fprintf(err, "%s: no memory for the remap\n", path);
+			report_fail(r, rc, "%s: no memory for the remap", path);
 		s->step = lround(t / s->dt);
 	}
 	sim_destroy(&src);

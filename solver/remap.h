@@ -21,6 +21,7 @@
 
 #include <stddef.h>
 #include <stdio.h>
+#include "base/report.h"
 #include "physics/neighbours.h"
 #include "physics/particles.h"
 #include "physics/sim.h"
@@ -38,8 +39,8 @@ enum mps_status remap_fields(const struct particles *src, const struct neighbour
 /* Replace s's state (fresh from sim_create) by the checkpoint's flow: s->step becomes the
  * step of s->dt nearest the checkpoint's time, fluid u, v, P are remapped (radius 2.1 source
  * spacings). The checkpoint must come from the same geometry at any D/dx and dt; its time
- * means are not carried over. Errors name the file (MPS_ERR_INPUT). */
+ * means are not carried over. Errors, reported through r, name the file (MPS_ERR_INPUT). */
 enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct remap_counts *counts,
-				      FILE *err) MPS_MUST_CHECK;
+				      struct report *r) MPS_MUST_CHECK;
 
 #endif

@@ -1,60 +1,36 @@
 /* run.c - the run loop: outputs on a fixed step schedule (counted from step 0, so a
  * restarted run writes the same files at the same steps), checkpoints, SIGINT/SIGTERM,
- * progress and summary.json. */
+ * progress and summary.json.
+ *
+ * A run is three named parts over one struct run: run_start (the simulation, its means,
+ * a restart or a remapped start, the in-situ pipelines and the output object: everything
+ * that can be refused is checked before anything is written), run_loop (step, sample,
+ * write, in situ, checkpoint, progress, signals) and run_finish (the last checkpoint, the
+ * summary, the force statistics). Every write goes through the output object (io/output.h),
+ * which checks it: a failed write stops the run with MPS_ERR_SYSTEM (exit 1), leaving the
+ * last complete checkpoint and snapshot as they were. */
 #include "run.h"
 
-#include <errno.h>
 #include <math.h>
 #include <omp.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
-#include "io/checkpoint.h"
-#include "io/diagnostics.h"
-#include "io/io.h"
 #include "analysis/means.h"
-#include "remap.h"
-#include "physics/sim.h"
 #include "analysis/summarize.h"
-#include "io/summary.h"
+#include "base/clock.h"
 #include "base/version.h"
-#ifdef MPSFLOW_HAVE_CATALYST
 #include "catalyst.h"
-#endif
+#include "io/checkpoint.h"
+#include "io/output.h"
+#include "io/summary.h"
+#include "physics/sim.h"
+#include "remap.h"
 
 static volatile sig_atomic_t stop_signal;
 static void on_signal(int sig) { stop_signal = sig; }
-
-static double wall_now(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static enum mps_status mkdir_p(const char *path)
-{
-	char buf[4096];
-	snprintf(buf, sizeof buf, "%s", path);
-	for (char *c = buf + 1; *c; c++) {
-		if (*c != '/')
-			continue;
-		*c = 0;
-		if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-			goto fail;
-		*c = '/';
-	}
-	if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-		goto fail;
-	return MPS_OK;
-fail:
-	fprintf(stderr, "%s: cannot create folder: %s\n", buf, strerror(errno));
-	return MPS_ERR_SYSTEM;
-}
 
 static long every(double interval, double dt)
 {
@@ -69,65 +45,42 @@ static long total_steps(const struct config *c, double dt)
 	return (long)ceil(c->t_end / dt - 1e-9);
 }
 
-struct series {
-	int64_t *steps;
-	size_t n, cap;
+/* The one place a simulation is created and advanced (the physics reports its own
+ * failures through r once sim_create and sim_step take it). */
+static enum mps_status sim_start(const struct config *cfg, struct sim **s, struct report *r)
+{
+	return sim_create(cfg, s, r->sink);
+}
+
+static enum mps_status sim_advance(struct sim *s, struct report *r)
+{
+	enum mps_status rc = sim_step(s);
+	return rc == MPS_OK ? rc : report_fail(r, rc, "mpsflow: %s", s->fail_message);
+}
+
+struct run {
+	const struct config *cfg;
+	const struct run_options *o;
+	struct report *r;
+	struct sim *s;
+	struct means *means;
+	void *mstate; /* the means' checkpoint state, means_state_bytes */
+	size_t mbytes;
+	struct output *out;
+	struct catalyst *cat;
+	char dir[3000];
+	long stop, step0, ckpt_every;
+	double t0, t_insitu0, ppe_sum; /* wall s at the loop's and at Catalyst's start */
+	int insitu_stop;               /* a pipeline failed with catalyst.on_error = stop */
+	char message[1024];            /* why the run stopped, for summary.json */
 };
 
-static enum mps_status series_add(struct series *se, int64_t step)
-{
-	if (se->n == se->cap) {
-		size_t cap = se->cap ? 2 * se->cap : 64;
-		int64_t *b = realloc(se->steps, cap * sizeof *b);
-		if (!b)
-			return MPS_ERR_SYSTEM;
-		se->steps = b, se->cap = cap;
-	}
-	se->steps[se->n++] = step;
-	return MPS_OK;
-}
-
-static enum mps_status write_series(const char *dir, const struct series *se, double dt)
-{
-	char path[4096];
-	snprintf(path, sizeof path, "%s/particles.hdf.series", dir);
-	char (*names)[40] = malloc((se->n + 1) * sizeof *names);
-	const char **ptr = malloc((se->n + 1) * sizeof *ptr);
-	double *times = malloc((se->n + 1) * sizeof *times);
-	enum mps_status rc = MPS_ERR_SYSTEM;
-	if (names && ptr && times) {
-		for (size_t k = 0; k < se->n; k++) {
-			snprintf(names[k], sizeof names[k], "snapshots/s_%08lld.hdf",
-				 (long long)se->steps[k]);
-			ptr[k] = names[k];
-			times[k] = (double)se->steps[k] * dt;
-		}
-		rc = io_write_series(path, ptr, times, se->n);
-	}
-	free(names), free(ptr), free(times);
-	return rc;
-}
-
-static enum mps_status snapshot(const char *dir, const struct sim *s, struct series *se)
-{
-	char path[4096];
-	snprintf(path, sizeof path, "%s/snapshots/s_%08ld.hdf", dir, s->step);
-	enum mps_status rc = io_write_snapshot(path, s->p, sim_time(s), s->step);
-	if (rc == MPS_OK)
-		rc = series_add(se, s->step);
-	if (rc == MPS_OK)
-		rc = write_series(dir, se, s->dt);
-	return rc;
-}
-
 /* A checkpoint with the time means in it, and the means files beside it. */
-static enum mps_status save_state(const char *ckpt, const char *dir, const struct sim *s,
-				  const struct series *se, const struct means *m, void *mstate)
+static enum mps_status save_state(struct run *u)
 {
-	means_state_save(m, mstate);
-	enum mps_status rc = checkpoint_write(ckpt, s, se->steps, se->n, mstate,
-					      means_state_bytes(m));
-	return rc == MPS_OK ? means_write(m, s, dir) : rc;
+	means_state_save(u->means, u->mstate);
+	enum mps_status rc = output_checkpoint(u->out, u->s, u->mstate, u->mbytes, u->r);
+	return rc == MPS_OK ? means_write(u->means, u->s, u->out, u->r) : rc;
 }
 
 static const char *reason_of(enum mps_status rc)
@@ -143,84 +96,77 @@ static const char *reason_of(enum mps_status rc)
 	return "unknown";
 }
 
-static void progress(const struct sim *s, long stop, double t_wall0, long step0, int tty,
-		     int final)
+/* The progress line, on the stream main gives (none with --quiet). */
+static void progress(const struct run *u, int final)
 {
-	double el = wall_now() - t_wall0;
-	double rate = el > 0.0 ? (double)(s->step - step0) / el : 0.0;
-	double eta = rate > 0.0 ? (double)(stop - s->step) / rate : 0.0;
+	FILE *f = u->o->progress;
+	if (!f || u->o->quiet)
+		return;
+	const struct sim *s = u->s;
+	const int tty = isatty(fileno(f));
+	double el = clock_seconds() - u->t0;
+	double rate = el > 0.0 ? (double)(s->step - u->step0) / el : 0.0;
+	double eta = rate > 0.0 ? (double)(u->stop - s->step) / rate : 0.0;
 	double du = s->cfg.d / s->cfg.u;
-	fprintf(stderr, "%st = %.4g s (%.3f D/U)  step %ld/%ld  %.1f steps/s  ETA %.0f s  "
-			"PPE %d it  fluid %zu%s",
-		tty ? "\r" : "", sim_time(s), sim_time(s) / du, s->step, stop, rate, eta,
+	fprintf(f, "%st = %.4g s (%.3f D/U)  step %ld/%ld  %.1f steps/s  ETA %.0f s  "
+		   "PPE %d it  fluid %zu%s",
+		tty ? "\r" : "", sim_time(s), sim_time(s) / du, s->step, u->stop, rate, eta,
 		s->diag.ppe_iterations, s->diag.n_fluid, tty && !final ? "   " : "\n");
-	fflush(stderr);
+	fflush(f);
 }
 
-static enum mps_status write_resolved_config(const char *dir, const struct config *cfg)
+/* Start the case's pipelines (config.h struct config_pipeline), extracts in DIR/catalyst;
+ * none: nothing to start. */
+static enum mps_status insitu_start(struct run *u)
 {
-	char path[4096], *buf = NULL;
-	size_t len = 0;
-	FILE *m = open_memstream(&buf, &len);
-	if (!m)
-		return MPS_ERR_SYSTEM;
-	config_write(cfg, m);
-	fclose(m);
-	snprintf(path, sizeof path, "%s/config.ini", dir);
-	enum mps_status rc = io_write_text_atomic(path, buf, len);
-	free(buf);
-	return rc;
-}
-
-#ifdef MPSFLOW_HAVE_CATALYST
-/* Start the case's pipelines (config.h struct config_pipeline), extracts in DIR/catalyst. */
-static enum mps_status insitu_start(const char *dir, const struct sim *s, struct catalyst **cat,
-				    FILE *err)
-{
-	const struct config *c = &s->cfg;
+	const struct config *c = u->cfg;
+	const struct sim *s = u->s;
 	struct catalyst_spec specs[MPS_CONFIG_MAX_PIPELINES];
-	char out[4096];
-
-	for (int k = 0; k < c->n_pipelines; k++)
-		specs[k] = (struct catalyst_spec){ .name = c->pipelines[k].name,
-						   .script = c->pipelines[k].script_path,
-						   .every = every(c->pipelines[k].interval, s->dt) };
+	char origin[MPS_CONFIG_MAX_PIPELINES][1200], out[4096];
+	if (c->n_pipelines == 0)
+		return MPS_OK;
+	for (int k = 0; k < c->n_pipelines; k++) {
+		const struct config_pipeline *pl = &c->pipelines[k];
+		if (pl->line > 0)
+			snprintf(origin[k], sizeof origin[k], "%s:%d: [catalyst.%s]", c->path,
+				 pl->line, pl->name);
+		else
+			snprintf(origin[k], sizeof origin[k], "--catalyst %s", pl->script);
+		specs[k] = (struct catalyst_spec){ .name = pl->name, .script = pl->script_path,
+						   .every = every(pl->interval, s->dt),
+						   .origin = origin[k] };
+	}
 	const struct catalyst_case info = { .dx = s->geo.dx, .d = c->d, .u_ref = c->u,
 					    .centre_x = c->centre_x, .centre_y = c->centre_y,
 					    .length = c->length, .height = c->height,
 					    .body = c->body == MPS_BODY_SQUARE };
-	snprintf(out, sizeof out, "%s/catalyst", dir);
-	return catalyst_create(specs, (size_t)c->n_pipelines, out, s->p->capacity, &info, cat,
-			       err);
+	snprintf(out, sizeof out, "%s/catalyst", u->dir);
+	return catalyst_create(specs, (size_t)c->n_pipelines, out, s->p->capacity, &info,
+			       &u->cat, u->r);
 }
 
 /* The pipelines due at this step; a Python error stops the run if catalyst.on_error says. */
-static enum mps_status insitu_step(struct catalyst *cat, struct sim *s, FILE *err)
+static enum mps_status insitu_step(struct run *u)
 {
 	int failed = 0;
-	enum mps_status rc = catalyst_execute(cat, s->step, sim_time(s), s->p, &failed, err);
+	struct sim *s = u->s;
+	if (!u->cat)
+		return MPS_OK;
+	enum mps_status rc = catalyst_execute(u->cat, s->step, sim_time(s), s->p, &failed, u->r);
 	if (rc == MPS_OK && failed && s->cfg.catalyst_on_error == MPS_CATALYST_STOP) {
-		snprintf(s->fail_message, sizeof s->fail_message,
-			 "a Catalyst pipeline failed at step %ld (catalyst.on_error = stop)", s->step);
-		fprintf(err, "mpsflow: %s\n", s->fail_message);
-		rc = MPS_ERR_INPUT;
+		u->insitu_stop = 1;
+		rc = report_fail(u->r, MPS_ERR_INPUT, "mpsflow: a Catalyst pipeline failed at step "
+				 "%ld (catalyst.on_error = stop)", s->step);
 	}
 	return rc;
 }
 
 /* Cost of the in-situ pipelines, all of it, per call and per pipeline (docs/outputs.md),
- * added to DIR/summary.json; wall: s since Catalyst started. */
-static void insitu_summary(const char *dir, const struct catalyst *cat, const struct config *c,
-			   double wall)
+ * as keys of summary.json; wall: s since Catalyst started. */
+static void insitu_summary(struct summary *j, const struct catalyst *cat,
+			   const struct config *c, double wall)
 {
 	const struct catalyst_cost k = catalyst_cost(cat);
-	char path[4096];
-	struct summary summary, *j = &summary;
-	snprintf(path, sizeof path, "%s/summary.json", dir);
-	if (summary_load(j, path, NULL) != MPS_OK) {
-		fprintf(stderr, "%s: could not read the summary back\n", path);
-		return;
-	}
 	const double total = k.init_s + k.execute_s + k.finalize_s;
 	summary_int(j, "catalyst_pipelines", c->n_pipelines);
 	summary_num(j, "catalyst_seconds", total);
@@ -248,16 +194,16 @@ static void insitu_summary(const char *dir, const struct catalyst *cat, const st
 		snprintf(key, sizeof key, "catalyst_%s_later_seconds_per_call", name);
 		summary_num(j, key, calls > 1 ? (sec - first) / (double)(calls - 1) : 0.0);
 	}
-	if (summary_write(j, path) != MPS_OK)
-		fprintf(stderr, "%s: could not write the summary\n", path);
 }
-#endif
 
-static void summarise(const char *dir, const struct sim *s, const struct run_options *o,
-		      enum mps_status rc, double wall, long steps_here, double ppe_it_sum)
+/* summary.json: the run, its end and, with pipelines, their cost. */
+static enum mps_status summarise(const struct run *u, enum mps_status rc, double wall)
 {
+	const struct sim *s = u->s;
 	const struct config *c = &s->cfg;
+	const struct run_options *o = u->o;
 	const double du = c->d / c->u;
+	const long steps_here = s->step - u->step0;
 	struct summary j;
 	summary_init(&j);
 	summary_str(&j, "case", c->name);
@@ -275,7 +221,7 @@ static void summarise(const char *dir, const struct sim *s, const struct run_opt
 	summary_str(&j, "command", o->command ? o->command : "");
 	summary_int(&j, "exit_code", mps_exit_code(rc));
 	summary_str(&j, "exit_reason", reason_of(rc));
-	summary_str(&j, "message", rc == MPS_OK ? "" : s->fail_message);
+	summary_str(&j, "message", rc == MPS_OK ? "" : u->message);
 	summary_str(&j, "restarted_from", o->restart ? o->restart : "");
 	summary_str(&j, "initialised_from", o->init_from ? o->init_from : "");
 	summary_int(&j, "steps_this_run", steps_here);
@@ -284,207 +230,202 @@ static void summarise(const char *dir, const struct sim *s, const struct run_opt
 	summary_int(&j, "fluid_final", (long long)s->diag.n_fluid);
 	summary_int(&j, "inflow_column", (long long)s->geo.n_col);
 	summary_num(&j, "nd_dev_mean_final", s->diag.nd_dev_mean);
-	summary_num(&j, "ppe_iterations_mean", steps_here ? ppe_it_sum / (double)steps_here : 0.0);
+	summary_num(&j, "ppe_iterations_mean",
+		    steps_here ? u->ppe_sum / (double)steps_here : 0.0);
 	summary_int(&j, "collisions_total", s->collisions_total);
 	summary_int(&j, "escapes_total", s->escapes_total);
-	char path[4096];
-	snprintf(path, sizeof path, "%s/summary.json", dir);
-	if (summary_write(&j, path) != MPS_OK)
-		fprintf(stderr, "%s: could not write the summary\n", path);
+	if (u->cat)
+		insitu_summary(&j, u->cat, c, clock_seconds() - u->t_insitu0);
+	return output_summary(u->out, &j, u->r);
 }
 
-enum mps_status run_case(const struct config *cfg, const struct run_options *o, FILE *err)
+/* The run's folder: --out, the restart file's folder, or runs/NAME. */
+static void run_dir(const struct config *cfg, const struct run_options *o, char *dir,
+		    size_t cap)
 {
-	struct sim *s = NULL;
-	struct series se = {0};
-	FILE *diag = NULL, *forces = NULL;
-	struct means *means = NULL;
-	void *mstate = NULL;
-	size_t mbytes = 0;
-#ifdef MPSFLOW_HAVE_CATALYST
-	struct catalyst *cat = NULL;
-#endif
-	enum mps_status rc = sim_create(cfg, &s, err);
-	if (rc != MPS_OK)
-		return rc;
-	if ((rc = means_create(s, &means)) != MPS_OK)
-		goto done;
-	mbytes = means_state_bytes(means);
-	if (!(mstate = malloc(mbytes ? mbytes : 1))) {
-		rc = MPS_ERR_SYSTEM;
-		goto done;
-	}
-	char dir[3000];
 	if (o->out_dir) {
-		snprintf(dir, sizeof dir, "%s", o->out_dir);
+		snprintf(dir, cap, "%s", o->out_dir);
 	} else if (o->restart) {
-		snprintf(dir, sizeof dir, "%s", o->restart);
+		snprintf(dir, cap, "%s", o->restart);
 		char *slash = strrchr(dir, '/');
 		if (slash)
 			*slash = 0;
 		else
-			snprintf(dir, sizeof dir, ".");
+			snprintf(dir, cap, ".");
 	} else {
-		snprintf(dir, sizeof dir, "runs/%s", cfg->name);
+		snprintf(dir, cap, "runs/%s", cfg->name);
 	}
-	/* Everything that can be refused is checked before anything is written. */
+}
+
+/* The state to start from: a checkpoint of this case (--restart, with its snapshot list),
+ * another resolution's (--init-from), or the case's own start. */
+static enum mps_status start_state(struct run *u, int64_t **snaps, size_t *n_snap)
+{
+	const struct run_options *o = u->o;
+	struct sim *s = u->s;
+	enum mps_status rc = MPS_OK;
 	if (o->restart) {
-		size_t n = 0;
-		rc = checkpoint_read(o->restart, s, &se.steps, &n, mstate, mbytes, err);
+		rc = checkpoint_read(o->restart, s, snaps, n_snap, u->mstate, u->mbytes, u->r);
 		if (rc == MPS_OK)
-			rc = means_state_load(means, mstate, mbytes);
-		if (rc != MPS_OK)
-			goto done;
-		se.n = se.cap = n;
+			rc = means_state_load(u->means, u->mstate, u->mbytes, u->r);
 	} else if (o->init_from) {
 		struct remap_counts rn;
-		if ((rc = remap_from_checkpoint(s, o->init_from, &rn, err)) != MPS_OK)
-			goto done;
-		fprintf(err, "mpsflow: started from %s at t = %.6g s = %.4g D/U (step %ld): fluid "
-			     "u, v, P from a linear fit at %zu particles, Shepard %zu, nearest %zu, "
-			     "none %zu\n",
-			o->init_from, sim_time(s), sim_time(s) * cfg->u / cfg->d, s->step, rn.linear,
-			rn.shepard, rn.nearest, rn.empty);
+		if ((rc = remap_from_checkpoint(s, o->init_from, &rn, u->r)) != MPS_OK)
+			return rc;
+		report_note(u->r, "mpsflow: started from %s at t = %.6g s = %.4g D/U (step %ld): "
+			    "fluid u, v, P from a linear fit at %zu particles, Shepard %zu, "
+			    "nearest %zu, none %zu",
+			    o->init_from, sim_time(s), sim_time(s) * u->cfg->u / u->cfg->d, s->step,
+			    rn.linear, rn.shepard, rn.nearest, rn.empty);
 	}
-	char path[4096];
-	/* in-situ only (snapshot_interval = 0): no snapshots folder either */
-	snprintf(path, sizeof path, "%s%s", dir,
-		 every(cfg->snapshot_interval, s->dt) ? "/snapshots" : "");
-	if ((rc = mkdir_p(path)) != MPS_OK || (rc = write_resolved_config(dir, cfg)) != MPS_OK)
-		goto done;
-	snprintf(path, sizeof path, "%s/diagnostics.csv", dir);
-	if ((rc = series_open(path, diagnostics_header, o->restart ? s->step : -1, &diag)) != MPS_OK)
-		goto done;
-	snprintf(path, sizeof path, "%s/forces.csv", dir);
-	if (cfg->body != MPS_BODY_NONE &&
-	    (rc = series_open(path, forces_header, o->restart ? s->step : -1, &forces)) != MPS_OK)
-		goto done;
-	const long snap_every = every(cfg->snapshot_interval, s->dt);
-	const long ckpt_every = every(cfg->checkpoint_interval, s->dt);
-	long stop = total_steps(cfg, s->dt);
-	if (o->max_steps >= 0 && s->step + o->max_steps < stop)
-		stop = s->step + o->max_steps;
-	if (!o->restart && snap_every && (rc = snapshot(dir, s, &se)) != MPS_OK)
-		goto done;
-	if (o->restart && (rc = write_series(dir, &se, s->dt)) != MPS_OK)
-		goto done;
-	const double t_insitu0 = wall_now();
-#ifdef MPSFLOW_HAVE_CATALYST
-	if (cfg->n_pipelines && (rc = insitu_start(dir, s, &cat, err)) != MPS_OK)
-		goto done;
-#endif
+	return rc;
+}
 
+static enum mps_status run_start(struct run *u)
+{
+	const struct config *cfg = u->cfg;
+	enum mps_status rc = sim_start(cfg, &u->s, u->r);
+	if (rc == MPS_OK)
+		rc = means_create(u->s, &u->means, u->r);
+	if (rc != MPS_OK)
+		return rc;
+	u->mbytes = means_state_bytes(u->means);
+	if (!(u->mstate = malloc(u->mbytes ? u->mbytes : 1)))
+		return report_fail(u->r, MPS_ERR_SYSTEM, "mpsflow: out of memory for the means");
+	run_dir(cfg, u->o, u->dir, sizeof u->dir);
+	int64_t *snaps = NULL;
+	size_t n_snap = 0;
+	rc = start_state(u, &snaps, &n_snap);
+	u->t_insitu0 = clock_seconds();
+	if (rc == MPS_OK)
+		rc = insitu_start(u);
+	const struct output_setup setup = {
+		.dir = u->dir, .cfg = cfg, .resume_step = u->o->restart ? u->s->step : -1,
+		.snapshot_every = every(cfg->snapshot_interval, u->s->dt),
+		.forces = cfg->body != MPS_BODY_NONE, .fail_write = u->o->fail_write};
+	if (rc == MPS_OK)
+		rc = output_open(&setup, u->s, snaps, n_snap, &u->out, u->r);
+	else
+		free(snaps);
+	u->ckpt_every = every(cfg->checkpoint_interval, u->s->dt);
+	u->stop = total_steps(cfg, u->s->dt);
+	if (u->o->max_steps >= 0 && u->s->step + u->o->max_steps < u->stop)
+		u->stop = u->s->step + u->o->max_steps;
+	return rc;
+}
+
+/* SIGINT/SIGTERM: a checkpoint, then MPS_ERR_INTERRUPTED. */
+static enum mps_status interrupted(struct run *u)
+{
+	enum mps_status rc = save_state(u);
+	if (rc != MPS_OK)
+		return rc;
+	if (u->o->progress && !u->o->quiet && isatty(fileno(u->o->progress)))
+		fputc('\n', u->o->progress);
+	report_note(u->r, "mpsflow: signal %d: checkpoint written to %s/checkpoint.bin at step %ld",
+		    (int)stop_signal, u->dir, u->s->step);
+	snprintf(u->message, sizeof u->message, "stopped by signal %d at step %ld",
+		 (int)stop_signal, u->s->step);
+	return MPS_ERR_INTERRUPTED;
+}
+
+/* Keep why the run stopped (the failure's message, without the program's name). */
+static void keep_message(struct run *u)
+{
+	const char *m = u->r->last;
+	if (!u->message[0])
+		snprintf(u->message, sizeof u->message, "%s",
+			 strncmp(m, "mpsflow: ", 9) ? m : m + 9);
+}
+
+static enum mps_status run_loop(struct run *u)
+{
+	struct sim *s = u->s;
+	enum mps_status rc = MPS_OK;
 	stop_signal = 0;
 	struct sigaction sa = {0};
 	sa.sa_handler = on_signal;
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
-	const int tty = isatty(STDERR_FILENO);
-	const double t0 = wall_now();
-	const long step0 = s->step;
-	double last_print = t0, ppe_sum = 0.0;
-	char ckpt[4096];
-	snprintf(ckpt, sizeof ckpt, "%s/checkpoint.bin", dir);
-	int insitu_stop = 0; /* a pipeline failed with catalyst.on_error = stop */
-#ifdef MPSFLOW_HAVE_CATALYST
-	if (cat && !o->restart && (rc = insitu_step(cat, s, err)) != MPS_OK)
-		insitu_stop = rc == MPS_ERR_INPUT;
-#endif
-	while (rc == MPS_OK && s->step < stop) {
-		rc = sim_step(s);
-		if (rc != MPS_OK) {
-			fprintf(err, "mpsflow: %s\n", s->fail_message);
-			snprintf(path, sizeof path, "%s/fail_step_%08ld.hdf", dir, s->fail_step);
-			if (io_write_snapshot(path, s->p, (double)s->fail_step * s->dt, s->fail_step) ==
-			    MPS_OK)
-				fprintf(err, "mpsflow: state at failure written to %s; earlier "
-					     "snapshots and checkpoints are kept\n", path);
+	const double print_every = u->o->progress && isatty(fileno(u->o->progress))
+					   ? 0.5 : u->cfg->progress_interval;
+	u->t0 = clock_seconds();
+	u->step0 = s->step;
+	double last_print = u->t0;
+	if (!u->o->restart)
+		rc = insitu_step(u);
+	while (rc == MPS_OK && s->step < u->stop) {
+		if ((rc = sim_advance(s, u->r)) != MPS_OK) {
+			keep_message(u);
+			output_failure_state(u->out, s->p, s->fail_step,
+						   (double)s->fail_step * s->dt, u->r);
 			break;
 		}
-		ppe_sum += s->diag.ppe_iterations;
-		means_sample(means, s);
-		diagnostics_row(diag, s);
-		if (forces)
-			forces_row(forces, s->step, sim_time(s), &s->force);
-		if (snap_every && s->step % snap_every == 0 && (rc = snapshot(dir, s, &se)) != MPS_OK)
+		u->ppe_sum += s->diag.ppe_iterations;
+		means_sample(u->means, s);
+		if ((rc = output_step(u->out, s, u->r)) != MPS_OK || (rc = insitu_step(u)) != MPS_OK)
 			break;
-#ifdef MPSFLOW_HAVE_CATALYST
-		if (cat && (rc = insitu_step(cat, s, err)) != MPS_OK) {
-			insitu_stop = rc == MPS_ERR_INPUT;
+		if (u->ckpt_every && s->step % u->ckpt_every == 0 && (rc = save_state(u)) != MPS_OK)
 			break;
-		}
-#endif
-		if (ckpt_every && s->step % ckpt_every == 0) {
-			fflush(diag);
-			if (forces)
-				fflush(forces);
-			if ((rc = save_state(ckpt, dir, s, &se, means, mstate)) != MPS_OK)
-				break;
-		}
-		double now = wall_now();
-		if (!o->quiet && now - last_print >= (tty ? 0.5 : cfg->progress_interval)) {
-			progress(s, stop, t0, step0, tty, 0);
+		double now = clock_seconds();
+		if (now - last_print >= print_every) {
+			progress(u, 0);
 			last_print = now;
 		}
 		if (stop_signal) {
-			fflush(diag);
-			if (forces)
-				fflush(forces);
-			if ((rc = save_state(ckpt, dir, s, &se, means, mstate)) == MPS_OK) {
-				fprintf(err, "\nmpsflow: signal %d: checkpoint written to %s at step %ld\n",
-					(int)stop_signal, ckpt, s->step);
-				snprintf(s->fail_message, sizeof s->fail_message,
-					 "stopped by signal %d at step %ld", (int)stop_signal, s->step);
-				rc = MPS_ERR_INTERRUPTED;
-			}
+			rc = interrupted(u);
 			break;
 		}
 	}
-	if (forces)
-		fflush(forces);
-	if (rc == MPS_OK) {
-		fflush(diag);
-		rc = save_state(ckpt, dir, s, &se, means, mstate);
-	} else if (insitu_stop) { /* a stopped pipeline loses no solver output */
-		fflush(diag);
-		if (save_state(ckpt, dir, s, &se, means, mstate) == MPS_OK)
-			fprintf(err, "mpsflow: checkpoint written to %s at step %ld\n", ckpt, s->step);
-	}
-	if (!o->quiet)
-		progress(s, stop, t0, step0, tty, 1);
-	fflush(diag);
-#ifdef MPSFLOW_HAVE_CATALYST
-	if (cat)
-		catalyst_finalize(cat);
-#endif
-	summarise(dir, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
-#ifdef MPSFLOW_HAVE_CATALYST
-	if (cat)
-		insitu_summary(dir, cat, cfg, wall_now() - t_insitu0);
-#endif
-	(void)t_insitu0;
-	if (forces) {
-		/* force statistics need a record of some length; a short one is left out */
-		fclose(forces);
-		forces = NULL;
-		if (sim_time(s) >= 20.0 * cfg->d / cfg->u &&
-		    summarize_run(dir, o->quiet ? NULL : stderr, err) != MPS_OK)
-			fprintf(err, "mpsflow: the force statistics could not be computed (see above)\n");
-	}
+	if (rc != MPS_OK)
+		keep_message(u);
 	signal(SIGINT, SIG_DFL);
 	signal(SIGTERM, SIG_DFL);
-done:
-#ifdef MPSFLOW_HAVE_CATALYST
-	catalyst_destroy(&cat);
-#endif
-	if (diag)
-		fclose(diag);
-	if (forces)
-		fclose(forces);
-	free(se.steps);
-	free(mstate);
-	means_destroy(&means);
-	sim_destroy(&s);
+	return rc;
+}
+
+/* The last checkpoint (also after a stopped pipeline: it loses no solver output), the
+ * series closed, summary.json, and the force statistics of a record long enough for them. */
+static enum mps_status run_finish(struct run *u, enum mps_status rc)
+{
+	if (rc == MPS_OK) {
+		if ((rc = save_state(u)) != MPS_OK)
+			keep_message(u);
+	} else if (u->insitu_stop && save_state(u) == MPS_OK) {
+		report_note(u->r, "mpsflow: checkpoint written to %s/checkpoint.bin at step %ld",
+			    u->dir, u->s->step);
+	}
+	progress(u, 1);
+	catalyst_finalize(u->cat);
+	const double wall = clock_seconds() - u->t0;
+	enum mps_status closed = output_close(u->out, u->r);
+	if (rc == MPS_OK && closed != MPS_OK)
+		rc = closed, keep_message(u);
+	enum mps_status written = summarise(u, rc, wall);
+	if (rc == MPS_OK && written != MPS_OK)
+		rc = written;
+	const struct config *cfg = u->cfg;
+	/* force statistics need a record of some length; a short one is left out, and so is
+	 * one whose files could not be written */
+	if (cfg->body != MPS_BODY_NONE && rc != MPS_ERR_SYSTEM &&
+	    sim_time(u->s) >= 20.0 * cfg->d / cfg->u &&
+	    summarize_run(u->dir, u->o->quiet ? NULL : u->o->progress, u->r->sink) != MPS_OK)
+		report_note(u->r, "mpsflow: the force statistics could not be computed (see above)");
+	return rc;
+}
+
+enum mps_status run_case(const struct config *cfg, const struct run_options *o,
+			 struct report *r)
+{
+	struct run u = {.cfg = cfg, .o = o, .r = r};
+	enum mps_status rc = run_start(&u);
+	if (rc == MPS_OK)
+		rc = run_finish(&u, run_loop(&u));
+	output_destroy(&u.out);
+	catalyst_destroy(&u.cat);
+	free(u.mstate);
+	means_destroy(&u.means);
+	sim_destroy(&u.s);
 	return rc;
 }
 

@@ -295,25 +295,25 @@ int main(int argc, char **argv)
 	char *text = join(dir, "note.txt");
 	struct particles *p = make_set();
 
-	CHECK(io_write_snapshot(s0, p, 0.25, 10) == MPS_OK, "write %s", s0);
+	CHECK(io_write_snapshot(s0, p, 0.25, 10, NULL) == MPS_OK, "write %s", s0);
 	check_snapshot(s0, p, 0.25, 10);
 	/* Second step: both ghosts come back (fluid, wall) and one fluid is parked: 6 points. */
 	p->type[1] = MPS_FLUID, p->type[3] = MPS_GHOST, p->type[5] = MPS_WALL1;
 	p->x[1] = 2.5, p->u[6] = -4.0;
-	CHECK(io_write_snapshot(s1, p, 1.0 / 3.0, 20) == MPS_OK, "write %s", s1);
+	CHECK(io_write_snapshot(s1, p, 1.0 / 3.0, 20, NULL) == MPS_OK, "write %s", s1);
 	check_snapshot(s1, p, 1.0 / 3.0, 20);
 	/* Overwrite an existing file; then a set of ghosts only: an empty but valid grid. */
-	CHECK(io_write_snapshot(s1, p, 1.0 / 3.0, 20) == MPS_OK, "rewrite %s", s1);
+	CHECK(io_write_snapshot(s1, p, 1.0 / 3.0, 20, NULL) == MPS_OK, "rewrite %s", s1);
 	check_snapshot(s1, p, 1.0 / 3.0, 20);
 	struct particles *ghosts = make_set();
 	memset(ghosts->type, MPS_GHOST, ghosts->count);
-	CHECK(io_write_snapshot(s2, ghosts, 0.0, 0) == MPS_OK, "write %s", s2);
+	CHECK(io_write_snapshot(s2, ghosts, 0.0, 0, NULL) == MPS_OK, "write %s", s2);
 	check_snapshot(s2, ghosts, 0.0, 0);
 	particles_destroy(&ghosts);
 
 	const char *names[] = {"particles_000000.hdf", "particles_000001.hdf"};
 	const double times[] = {0.25, 1.0 / 3.0};
-	CHECK(io_write_series(series, names, times, 2) == MPS_OK, "write %s", series);
+	CHECK(io_write_series(series, names, times, 2, NULL) == MPS_OK, "write %s", series);
 	char *got = slurp(series);
 	const char *want = "{\"file-series-version\": \"1.0\", \"files\": [\n"
 			   "  {\"name\": \"particles_000000.hdf\", \"time\": 0.25},\n"
@@ -327,27 +327,32 @@ int main(int argc, char **argv)
 
 	/* Escaping, the empty series, and a replaced text file. */
 	const char *odd[] = {"a\"b\\c\n.hdf"};
-	CHECK(io_write_series(text, odd, times, 1) == MPS_OK, "write odd series");
+	CHECK(io_write_series(text, odd, times, 1, NULL) == MPS_OK, "write odd series");
 	got = slurp(text);
 	CHECK(got && strstr(got, "\"a\\\"b\\\\c\\u000a.hdf\""), "escaping: %s", got ? got : "");
 	free(got);
-	CHECK(io_write_series(text, NULL, NULL, 0) == MPS_OK, "write empty series");
+	CHECK(io_write_series(text, NULL, NULL, 0, NULL) == MPS_OK, "write empty series");
 	got = slurp(text);
 	CHECK(got && strcmp(got, "{\"file-series-version\": \"1.0\", \"files\": []}\n") == 0,
 	      "empty series: %s", got ? got : "");
 	free(got);
-	CHECK(io_write_text_atomic(text, "abc", 3) == MPS_OK, "text replace");
+	CHECK(io_write_text_atomic(text, "abc", 3, NULL) == MPS_OK, "text replace");
 	got = slurp(text);
 	CHECK(got && strcmp(got, "abc") == 0, "text after replace: '%s'", got ? got : "");
 	free(got);
 
 	/* Errors: a missing folder and a non-finite time are reported, nothing is left. */
-	fprintf(stderr, "(three error messages expected next)\n");
+	struct report rep = report_to(NULL);
 	char *bad = join(dir, "no/such/dir/x.hdf");
-	CHECK(io_write_snapshot(bad, p, 0.0, 0) == MPS_ERR_SYSTEM, "snapshot into missing folder");
-	CHECK(io_write_text_atomic(bad, "x", 1) == MPS_ERR_SYSTEM, "text into missing folder");
+	CHECK(io_write_snapshot(bad, p, 0.0, 0, &rep) == MPS_ERR_SYSTEM,
+	      "snapshot into missing folder");
+	CHECK(strstr(rep.last, "no/such/dir/x.hdf") != NULL, "message names the file: %s", rep.last);
+	CHECK(io_write_text_atomic(bad, "x", 1, &rep) == MPS_ERR_SYSTEM, "text into missing folder");
+	CHECK(strstr(rep.last, "no/such/dir/x.hdf") && strstr(rep.last, "No such file"),
+	      "message names the file and the reason: %s", rep.last);
 	const double nan_time[] = {NAN};
-	CHECK(io_write_series(text, names, nan_time, 1) != MPS_OK, "NaN time accepted");
+	CHECK(io_write_series(text, names, nan_time, 1, &rep) != MPS_OK, "NaN time accepted");
+	CHECK(rep.count == 3, "three failures reported (%u)", rep.count);
 	got = slurp(text);
 	CHECK(got && strcmp(got, "abc") == 0, "failed series replaced the old file");
 	free(got);

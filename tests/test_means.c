@@ -40,6 +40,18 @@
 #include "test_support.h"
 #include "unit.h"
 
+
+/* means_write into a folder, through the output object for whole files (io/output.h). */
+static enum mps_status write_means(const struct means *m, const struct sim *s, const char *dir)
+{
+	struct output *o = NULL;
+	enum mps_status st = output_folder(dir, &o, NULL);
+	if (st == MPS_OK)
+		st = means_write(m, s, o, NULL);
+	output_destroy(&o);
+	return st;
+}
+
 static bool same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 
 static char *join(const char *dir, const char *name)
@@ -109,7 +121,7 @@ static struct means *lattice_means(struct sim *s, double ox, double oy)
 	s->cfg.means_y_min = s->cfg.centre_y - 10 * dx + oy * dx;
 	s->cfg.means_y_max = s->cfg.means_y_min + 20 * dx;
 	struct means *m = NULL;
-	enum mps_status st = means_create(s, &m);
+	enum mps_status st = means_create(s, &m, NULL);
 	CHECK(st == MPS_OK && m, "means_create on the lattice: status %d", (int)st);
 	if (!m)
 		exit(1);
@@ -218,10 +230,10 @@ static void test_lattice(void)
 
 	/* bad grids and radii are input errors */
 	s->cfg.means_x_max = s->cfg.means_x_min - dx;
-	CHECK(means_create(s, &m) == MPS_ERR_INPUT && !m, "x_max < x_min is MPS_ERR_INPUT");
+	CHECK(means_create(s, &m, NULL) == MPS_ERR_INPUT && !m, "x_max < x_min is MPS_ERR_INPUT");
 	s->cfg.means_x_max = s->cfg.means_x_min + dx;
 	s->cfg.means_radius_over_dx = 3.5; /* re_max = 3.1 dx */
-	CHECK(means_create(s, &m) == MPS_ERR_INPUT && !m, "radius beyond re_max is MPS_ERR_INPUT");
+	CHECK(means_create(s, &m, NULL) == MPS_ERR_INPUT && !m, "radius beyond re_max is MPS_ERR_INPUT");
 	sim_destroy(&s);
 }
 
@@ -372,7 +384,7 @@ static void test_channel(const char *keep)
 		"means.y_min=-0.05",     "means.y_max=0.65",      NULL};
 	struct sim *s = make_sim(sets);
 	struct means *m = NULL;
-	CHECK(means_create(s, &m) == MPS_OK, "means_create (channel)");
+	CHECK(means_create(s, &m, NULL) == MPS_OK, "means_create (channel)");
 	if (!m)
 		exit(1);
 	CHECK(means_surface_count(m) == 0, "no body, no surface particles (%zu)",
@@ -437,15 +449,15 @@ static void test_channel(const char *keep)
 		abort();
 	means_state_save(m, buf);
 	struct means *m2 = NULL;
-	CHECK(means_create(s, &m2) == MPS_OK, "means_create (copy)");
-	CHECK(means_state_load(m2, buf, bytes - 8) == MPS_ERR_INPUT,
+	CHECK(means_create(s, &m2, NULL) == MPS_OK, "means_create (copy)");
+	CHECK(means_state_load(m2, buf, bytes - 8, NULL) == MPS_ERR_INPUT,
 	      "short state is MPS_ERR_INPUT");
 	memcpy(buf2, buf, bytes);
 	buf2[8] ^= 1; /* nx */
-	CHECK(means_state_load(m2, buf2, bytes) == MPS_ERR_INPUT,
+	CHECK(means_state_load(m2, buf2, bytes, NULL) == MPS_ERR_INPUT,
 	      "a state for another grid is MPS_ERR_INPUT");
-	CHECK(means_state_load(m2, buf, bytes) == MPS_OK, "state loads");
-	CHECK(means_write(m, s, da) == MPS_OK && means_write(m2, s, db) == MPS_OK, "means_write");
+	CHECK(means_state_load(m2, buf, bytes, NULL) == MPS_OK, "state loads");
+	CHECK(write_means(m, s, da) == MPS_OK && write_means(m2, s, db) == MPS_OK, "means_write");
 	char *fa = join(da, "means.hdf"), *fb = join(db, "means.hdf");
 	char *ca = join(da, "surface_pressure.csv"), *cb = join(db, "surface_pressure.csv");
 	char *ta = join(da, "means.hdf.tmp");
@@ -464,7 +476,7 @@ static void test_channel(const char *keep)
 	      "original and loaded copy stay bit-identical sampling on");
 
 	/* (d) the file, read back independently */
-	CHECK(means_write(m, s, da) == MPS_OK, "means_write after more samples");
+	CHECK(write_means(m, s, da) == MPS_OK, "means_write after more samples");
 	check_hdf(fa, m);
 	size_t len = 0;
 	char *csv = slurp(ca, &len);
@@ -474,7 +486,7 @@ static void test_channel(const char *keep)
 	      "surface CSV without a body: comment line and header only");
 	free(csv);
 	if (keep) {
-		enum mps_status st = means_write(m, s, keep);
+		enum mps_status st = write_means(m, s, keep);
 		CHECK(st == MPS_OK, "means_write to %s", keep);
 		if (st == MPS_OK)
 			printf("left means.hdf and surface_pressure.csv in %s\n", keep);
@@ -527,7 +539,7 @@ static void test_surface(void)
 	const double D = c->d, dx = config_dx(c), xc = c->centre_x, yc = c->centre_y;
 	const size_t per = (size_t)lround(c->d_over_dx);
 	struct means *m = NULL;
-	CHECK(means_create(s, &m) == MPS_OK, "means_create (body)");
+	CHECK(means_create(s, &m, NULL) == MPS_OK, "means_create (body)");
 	if (!m)
 		exit(1);
 	const size_t ns = means_surface_count(m);
@@ -599,7 +611,7 @@ static void test_surface(void)
 
 	char tmpl[] = "/tmp/test_means.XXXXXX";
 	char *dir = mkdtemp(tmpl);
-	CHECK(dir && means_write(m, s, dir) == MPS_OK, "means_write (body)");
+	CHECK(dir && write_means(m, s, dir) == MPS_OK, "means_write (body)");
 	char *cp = join(dir ? dir : "/tmp", "surface_pressure.csv");
 	char *hp = join(dir ? dir : "/tmp", "means.hdf");
 	size_t len = 0;

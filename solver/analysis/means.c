@@ -36,7 +36,8 @@
  * the whole request, so the window goes into root attributes, which the reader ignores.
  * Dataset and group modification times are not stored, so equal means give equal files.
  *
- * The image file itself is written by io_write_image (io_hdf5.c, the one HDF5 file). */
+ * The files are written through the run's output object (io/output.h: io_write_image in
+ * io_hdf5.c, the one HDF5 file, and atomic text files), which checks every write. */
 #include "analysis/means.h"
 
 #include <math.h>
@@ -49,7 +50,7 @@
 #include <omp.h>
 #endif
 
-#include "io/io.h"
+#include "io/output.h"
 #include "physics/kernel.h"
 
 #define MEANS_MAGIC UINT64_C(0x314e41454d53504d) /* "MPSMEAN1", little-endian */
@@ -227,7 +228,7 @@ static void layout_state(struct means *m)
 	m->sid = (int64_t *)(void *)b;
 }
 
-enum mps_status means_create(const struct sim *s, struct means **out)
+enum mps_status means_create(const struct sim *s, struct means **out, struct report *r)
 {
 	const struct config *c = &s->cfg;
 	const struct particles *p = s->p;
@@ -235,31 +236,31 @@ enum mps_status means_create(const struct sim *s, struct means **out)
 	*out = NULL;
 	if (!(h > 0.0) || !(c->means_x_max >= c->means_x_min) ||
 	    !(c->means_y_max >= c->means_y_min)) {
-		fprintf(stderr,
+		return report_fail(
+			r, MPS_ERR_INPUT,
 			"%s: means: empty probe grid: means.grid_dx = %.6g m, x %.6g .. %.6g m, "
-			"y %.6g .. %.6g m (allowed: grid_dx > 0, x_max >= x_min, y_max >= y_min)\n",
+			"y %.6g .. %.6g m (allowed: grid_dx > 0, x_max >= x_min, y_max >= y_min)",
 			c->name, h, c->means_x_min, c->means_x_max, c->means_y_min, c->means_y_max);
-		return MPS_ERR_INPUT;
 	}
 	const double radius = c->means_radius_over_dx * dx;
 	if (radius > s->re_max * (1.0 + 1e-12)) {
-		fprintf(stderr,
+		return report_fail(
+			r, MPS_ERR_INPUT,
 			"%s: means: means.radius_over_dx = %.6g exceeds the neighbour lists' reach "
-			"%.6g (the largest of mps.re_n/re_g/re_l_over_dx) (allowed: <= %.6g)\n",
+			"%.6g (the largest of mps.re_n/re_g/re_l_over_dx) (allowed: <= %.6g)",
 			c->name, c->means_radius_over_dx, s->re_max / dx, s->re_max / dx);
-		return MPS_ERR_INPUT;
 	}
 	const double fx = (c->means_x_max - c->means_x_min) / h;
 	const double fy = (c->means_y_max - c->means_y_min) / h;
 	if (fx > 1e8 || fy > 1e8 || (fx + 1.0) * (fy + 1.0) > 1e9) {
-		fprintf(stderr, "%s: means: probe grid of %.6g x %.6g nodes is too large "
-				"(allowed: at most 1e9 nodes)\n", c->name, fx + 1.0, fy + 1.0);
-		return MPS_ERR_INPUT;
+		return report_fail(r, MPS_ERR_INPUT, "%s: means: probe grid of %.6g x %.6g nodes is "
+				   "too large (allowed: at most 1e9 nodes)", c->name, fx + 1.0,
+				   fy + 1.0);
 	}
 
 	struct means *m = calloc(1, sizeof *m);
 	if (!m)
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: means: out of memory", c->name);
 	m->nx = nodes(c->means_x_min, c->means_x_max, h, dx);
 	m->ny = nodes(c->means_y_min, c->means_y_max, h, dx);
 	m->x0 = c->means_x_min, m->y0 = c->means_y_min, m->h = h;
@@ -293,8 +294,8 @@ enum mps_status means_create(const struct sim *s, struct means **out)
 	struct id_key *ids = calloc(ns + 1, sizeof *ids);
 	if (!m->state || !m->sx || !m->sy || !m->sarc || !m->sface || !m->sslot || !m->by_id ||
 	    !m->qbuf || !keys || !ids) {
-		fprintf(stderr, "%s: means: out of memory for %zu x %zu probes\n", c->name, m->nx,
-			m->ny);
+		report_fail(r, MPS_ERR_SYSTEM, "%s: means: out of memory for %zu x %zu probes",
+			    c->name, m->nx, m->ny);
 		free(keys), free(ids);
 		means_destroy(&m);
 		return MPS_ERR_SYSTEM;
@@ -477,52 +478,49 @@ void means_state_save(const struct means *m, void *buf) { memcpy(buf, m->state, 
 
 static bool same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 
-enum mps_status means_state_load(struct means *m, const void *buf, size_t bytes)
+enum mps_status means_state_load(struct means *m, const void *buf, size_t bytes,
+				 struct report *r)
 {
-	if (bytes != m->state_bytes) {
-		fprintf(stderr, "means: checkpoint state of %zu bytes, this case's means need %zu "
-				"(a different probe grid or body)\n", bytes, m->state_bytes);
-		return MPS_ERR_INPUT;
-	}
+	if (bytes != m->state_bytes)
+		return report_fail(r, MPS_ERR_INPUT, "means: checkpoint state of %zu bytes, this "
+				   "case's means need %zu (a different probe grid or body)", bytes,
+				   m->state_bytes);
 	struct state_header in;
 	memcpy(&in, buf, sizeof in);
 	const struct state_header *hd = m->hdr;
 	if (in.magic != MEANS_MAGIC || in.nx != hd->nx || in.ny != hd->ny || in.ns != hd->ns ||
 	    !same_bits(in.x0, hd->x0) || !same_bits(in.y0, hd->y0) || !same_bits(in.h, hd->h) ||
 	    !same_bits(in.radius, hd->radius)) {
-		fprintf(stderr, "means: checkpoint state is for another probe grid "
-				"(%llu x %llu nodes from (%.17g, %.17g) m, spacing %.17g m, radius "
-				"%.17g m, %llu surface particles; this case: %zu x %zu, (%.17g, "
-				"%.17g), %.17g, %.17g, %zu)\n",
-			(unsigned long long)in.nx, (unsigned long long)in.ny, in.x0, in.y0, in.h,
-			in.radius, (unsigned long long)in.ns, m->nx, m->ny, m->x0, m->y0, m->h,
-			m->radius, m->ns);
-		return MPS_ERR_INPUT;
+		return report_fail(r, MPS_ERR_INPUT, "means: checkpoint state is for another probe "
+				   "grid (%llu x %llu nodes from (%.17g, %.17g) m, spacing %.17g m, "
+				   "radius %.17g m, %llu surface particles; this case: %zu x %zu, "
+				   "(%.17g, %.17g), %.17g, %.17g, %zu)",
+				   (unsigned long long)in.nx, (unsigned long long)in.ny, in.x0, in.y0,
+				   in.h, in.radius, (unsigned long long)in.ns, m->nx, m->ny, m->x0,
+				   m->y0, m->h, m->radius, m->ns);
 	}
 	const char *ids = (const char *)buf + (m->state_bytes - m->ns * sizeof(int64_t));
-	if (m->ns && memcmp(ids, m->sid, m->ns * sizeof(int64_t)) != 0) {
-		fprintf(stderr, "means: checkpoint state lists other body particles\n");
-		return MPS_ERR_INPUT;
-	}
+	if (m->ns && memcmp(ids, m->sid, m->ns * sizeof(int64_t)) != 0)
+		return report_fail(r, MPS_ERR_INPUT, "means: checkpoint state lists other body "
+				   "particles");
 	memcpy(m->state, buf, bytes);
 	return MPS_OK;
 }
-
-/* ---- VTKHDF ImageData writer --------------------------------------------------------------- */
 
 /* ---- output -------------------------------------------------------------------------------- */
 
 static const char face_letter[4] = {'A', 'B', 'C', 'D'};
 
-static enum mps_status write_grid(const struct means *m, const char *path)
+static enum mps_status write_grid(const struct means *m, struct output *o, struct report *r)
 {
 	const size_t n = m->nx * m->ny;
 	double *mu = malloc(sizeof(double) * (n + 1)), *mv = malloc(sizeof(double) * (n + 1));
 	double *mp = malloc(sizeof(double) * (n + 1));
 	double *scratch = malloc(sizeof(double) * (2 * n + 1));
-	enum mps_status st = MPS_ERR_SYSTEM;
+	enum mps_status st;
 	if (!mu || !mv || !mp || !scratch) {
-		fprintf(stderr, "%s: out of memory for %zu probes\n", path, n);
+		st = report_fail(r, MPS_ERR_SYSTEM, "%s/means.hdf: out of memory for %zu probes",
+				 output_dir(o), n);
 	} else {
 		for (size_t k = 0; k < n; k++) {
 			const double c = (double)m->count[k];
@@ -542,41 +540,66 @@ static enum mps_status write_grid(const struct means *m, const char *path)
 			{"n_samples", 0.0, m->hdr->n_samples, true},
 			{"samples_dropped", 0.0, m->hdr->dropped, true},
 		};
-		st = io_write_image(path, m->nx, m->ny, m->x0, m->y0, m->h, arrays,
-				 sizeof arrays / sizeof arrays[0], attrs,
-				 sizeof attrs / sizeof attrs[0], scratch);
+		st = output_write_image(o, "means.hdf", m->nx, m->ny, m->x0, m->y0, m->h, arrays,
+					sizeof arrays / sizeof arrays[0], attrs,
+					sizeof attrs / sizeof attrs[0], scratch, r);
 	}
 	free(mu), free(mv), free(mp), free(scratch);
 	return st;
 }
 
-/* Append printf-formatted text at text + *len within cap; false (nothing counted) if it
- * does not fit. The CSV writers' one buffer rule. */
-static bool append(char *text, size_t cap, size_t *len, const char *fmt, ...)
+/* The CSV writer of both tables: a header and rows appended to one growing buffer
+ * (csv_add, out of memory is sticky), then the file written atomically (csv_write). */
+struct csv {
+	char *text;
+	size_t len, cap;
+	bool oom;
+};
+
+static void csv_add(struct csv *t, const char *fmt, ...) MPS_PRINTF(2, 3);
+static void csv_add(struct csv *t, const char *fmt, ...)
 {
-	va_list ap;
-	va_start(ap, fmt);
-	int k = vsnprintf(text + *len, cap - *len, fmt, ap);
-	va_end(ap);
-	if (k < 0 || (size_t)k >= cap - *len)
-		return false;
-	*len += (size_t)k;
-	return true;
+	for (int pass = 0; pass < 2 && !t->oom; pass++) {
+		va_list ap;
+		va_start(ap, fmt);
+		int k = vsnprintf(t->text ? t->text + t->len : NULL, t->text ? t->cap - t->len : 0,
+				  fmt, ap);
+		va_end(ap);
+		if (k < 0) {
+			t->oom = true;
+		} else if (t->text && (size_t)k < t->cap - t->len) {
+			t->len += (size_t)k;
+			return;
+		} else {
+			size_t cap = 2 * (t->len + (size_t)k + 4096);
+			char *b = realloc(t->text, cap);
+			if (!b) {
+				t->oom = true;
+			} else {
+				t->text = b;
+				t->cap = cap;
+			}
+		}
+	}
 }
 
-static enum mps_status write_surface(const struct means *m, const struct sim *s, const char *path)
+static enum mps_status csv_write(struct csv *t, struct output *o, const char *name,
+				 struct report *r)
+{
+	enum mps_status st = t->oom ? report_fail(r, MPS_ERR_SYSTEM, "%s/%s: out of memory",
+						  output_dir(o), name)
+				    : output_write_text(o, name, t->text, t->len, r);
+	free(t->text);
+	return st;
+}
+
+static enum mps_status write_surface(const struct means *m, const struct sim *s,
+				     struct output *o, struct report *r)
 {
 	const struct config *c = &s->cfg;
-	const size_t row = 256, head = 2048, cap = head + m->ns * row;
-	char *text = malloc(cap);
-	if (!text) {
-		fprintf(stderr, "%s: out of memory\n", path);
-		return MPS_ERR_SYSTEM;
-	}
 	const double q = 0.5 * c->rho * c->u * c->u; /* Pa, dynamic pressure */
-	size_t len = 0;
-	if (!append(
-		text, head, &len,
+	struct csv t = {NULL, 0, 0, false};
+	csv_add(&t,
 		"# time-mean pressure on the body's first wall layer; cp_mean = (p_mean_pa - "
 		"p_ref)/(0.5 rho U^2) with p_ref = output pressure mps.p_out = %.12g Pa, "
 		"rho = %.12g kg/m^3, U = %.12g m/s; window t = %.12g .. %.12g s, %lld samples; "
@@ -587,59 +610,40 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 		"front-lower corner; a corner belongs to the face that begins there\n"
 		"id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n",
 		c->p_out, c->rho, c->u, m->hdr->t_first, m->hdr->t_last,
-		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d, s->geo.body_half)) {
-		free(text);
-		fprintf(stderr, "%s: header too long\n", path);
-		return MPS_ERR_SYSTEM;
-	}
+		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d, s->geo.body_half);
 	for (size_t i = 0; i < m->ns; i++) {
 		struct means_surface_point pt;
 		means_surface_at(m, i, &pt);
 		const double cp = q > 0.0 ? (pt.p_mean - c->p_out) / q : NAN_D;
-		if (!append(text, cap, &len, "%lld,%.17g,%.17g,%c,%.17g,%.17g,%.17g,%lld\n",
-			    (long long)pt.id, pt.x, pt.y, face_letter[pt.face & 3], pt.arc_over_d,
-			    pt.p_mean, cp, (long long)pt.samples)) {
-			free(text);
-			fprintf(stderr, "%s: row %zu too long\n", path, i);
-			return MPS_ERR_SYSTEM;
-		}
+		csv_add(&t, "%lld,%.17g,%.17g,%c,%.17g,%.17g,%.17g,%lld\n", (long long)pt.id, pt.x,
+			pt.y, face_letter[pt.face & 3], pt.arc_over_d, pt.p_mean, cp,
+			(long long)pt.samples);
 	}
-	enum mps_status st = io_write_text_atomic(path, text, len);
-	free(text);
-	return st;
+	return csv_write(&t, o, "surface_pressure.csv", r);
 }
 
 /* The time-mean flow on the line y = centre_y (the paper's Fig 13 and the recirculation
  * length): linear interpolation between the two grid rows around it, per column. */
 static enum mps_status write_centreline(const struct means *m, const struct sim *s,
-					const char *path)
+					struct output *o, struct report *r)
 {
 	const struct config *c = &s->cfg;
 	const double fy = (c->centre_y - m->y0) / m->h;
-	if (m->ny < 2 || fy < 0.0 || fy > (double)(m->ny - 1))
-		return io_write_text_atomic(path, "# centre_y lies outside the probe grid\n",
-					    strlen("# centre_y lies outside the probe grid\n"));
+	struct csv t = {NULL, 0, 0, false};
+	if (m->ny < 2 || fy < 0.0 || fy > (double)(m->ny - 1)) {
+		csv_add(&t, "# centre_y lies outside the probe grid\n");
+		return csv_write(&t, o, "centreline.csv", r);
+	}
 	size_t j0 = (size_t)floor(fy);
 	if (j0 >= m->ny - 1)
 		j0 = m->ny - 2;
 	const double a = fy - (double)j0;
-	const size_t row = 160, head = 1024, cap = head + m->nx * row;
-	char *text = malloc(cap);
-	if (!text) {
-		fprintf(stderr, "%s: out of memory\n", path);
-		return MPS_ERR_SYSTEM;
-	}
-	size_t len = 0;
-	if (!append(text, head, &len,
-		    "# time-mean flow on y = centre_y = %.12g m (grid rows %zu and %zu, weights "
-		    "%.6g and %.6g); x_over_d = (x - centre_x)/D, rear face at 0.5; U = %.12g m/s; "
-		    "window t = %.12g .. %.12g s; NaN where a probe has no samples\n"
-		    "x_m,x_over_d,u_mean_over_u,v_mean_over_u,p_mean_pa,samples\n",
-		    c->centre_y, j0, j0 + 1, 1.0 - a, a, c->u, m->hdr->t_first, m->hdr->t_last)) {
-		free(text);
-		fprintf(stderr, "%s: header too long\n", path);
-		return MPS_ERR_SYSTEM;
-	}
+	csv_add(&t,
+		"# time-mean flow on y = centre_y = %.12g m (grid rows %zu and %zu, weights "
+		"%.6g and %.6g); x_over_d = (x - centre_x)/D, rear face at 0.5; U = %.12g m/s; "
+		"window t = %.12g .. %.12g s; NaN where a probe has no samples\n"
+		"x_m,x_over_d,u_mean_over_u,v_mean_over_u,p_mean_pa,samples\n",
+		c->centre_y, j0, j0 + 1, 1.0 - a, a, c->u, m->hdr->t_first, m->hdr->t_last);
 	for (size_t i = 0; i < m->nx; i++) {
 		double f[3];
 		for (int q = 0; q < 3; q++)
@@ -647,42 +651,24 @@ static enum mps_status write_centreline(const struct means *m, const struct sim 
 			       a * means_value_at(m, (enum means_field)q, i, j0 + 1);
 		int64_t n0 = means_samples_at(m, i, j0), n1 = means_samples_at(m, i, j0 + 1);
 		const double x = m->x0 + (double)i * m->h;
-		if (!append(text, cap, &len, "%.17g,%.17g,%.17g,%.17g,%.17g,%lld\n", x,
-			    (x - c->centre_x) / c->d, f[MEANS_U] / c->u, f[MEANS_V] / c->u,
-			    f[MEANS_P], (long long)(n0 < n1 ? n0 : n1))) {
-			free(text);
-			fprintf(stderr, "%s: row %zu too long\n", path, i);
-			return MPS_ERR_SYSTEM;
-		}
+		csv_add(&t, "%.17g,%.17g,%.17g,%.17g,%.17g,%lld\n", x, (x - c->centre_x) / c->d,
+			f[MEANS_U] / c->u, f[MEANS_V] / c->u, f[MEANS_P],
+			(long long)(n0 < n1 ? n0 : n1));
 	}
-	enum mps_status st = io_write_text_atomic(path, text, len);
-	free(text);
-	return st;
+	return csv_write(&t, o, "centreline.csv", r);
 }
 
-enum mps_status means_write(const struct means *m, const struct sim *s, const char *dir)
+enum mps_status means_write(const struct means *m, const struct sim *s, struct output *o,
+			    struct report *r)
 {
-	size_t len = strlen(dir);
-	char *path = malloc(len + sizeof "/surface_pressure.csv");
-	if (!path) {
-		fprintf(stderr, "%s: out of memory\n", dir);
-		return MPS_ERR_SYSTEM;
-	}
-	memcpy(path, dir, len);
-	memcpy(path + len, "/means.hdf", sizeof "/means.hdf");
-	enum mps_status st = write_grid(m, path);
-	if (st == MPS_OK) {
-		memcpy(path + len, "/surface_pressure.csv", sizeof "/surface_pressure.csv");
-		st = write_surface(m, s, path);
-	}
-	if (st == MPS_OK && s->cfg.body != MPS_BODY_NONE) {
-		memcpy(path + len, "/centreline.csv", sizeof "/centreline.csv");
-		st = write_centreline(m, s, path);
-	}
+	enum mps_status st = write_grid(m, o, r);
+	if (st == MPS_OK)
+		st = write_surface(m, s, o, r);
+	if (st == MPS_OK && s->cfg.body != MPS_BODY_NONE)
+		st = write_centreline(m, s, o, r);
 	if (st == MPS_OK && m->hdr->dropped > 0)
-		fprintf(stderr, "%s: means: %lld probe samples dropped (more than %zu particles "
-				"within the radius: particles clustered)\n",
-			dir, (long long)m->hdr->dropped, m->qcap);
-	free(path);
+		report_note(r, "%s: means: %lld probe samples dropped (more than %zu particles "
+			    "within the radius: particles clustered)",
+			    output_dir(o), (long long)m->hdr->dropped, m->qcap);
 	return st;
 }

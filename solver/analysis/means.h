@@ -1,6 +1,6 @@
 /* means.h - in-run time means of the flow on a probe grid and of the pressure on the body.
  *
- * Issue 3 item 5. Snapshots of every particle are not the way to time means at D/dx = 25
+ * Snapshots of every particle are not the way to time means at D/dx = 25
  * (tens of GB per run), so the run accumulates them as it goes:
  *   - on a regular probe grid (keys means.grid_dx, means.x_min .. y_max): u, v (m/s) and P
  *     (Pa), each the Shepard interpolation of the fluid particles within the radius
@@ -38,7 +38,9 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "physics/sim.h"
+#include "base/report.h"
 #include "base/status.h"
+#include "io/output.h"
 
 struct means;
 
@@ -60,10 +62,11 @@ struct means_surface_point {
 
 /* Grid from the resolved config: nodes x = x_min + i grid_dx for x <= x_max (+1e-9 dx),
  * the same in y. Surface: every MPS_WALL1 particle of wall MPS_WALL_BODY (none without a
- * body), in arc order. MPS_ERR_INPUT (message on stderr) for an empty grid or a radius
+ * body), in arc order. MPS_ERR_INPUT (reported through r) for an empty grid or a radius
  * beyond the neighbour lists' reach (re_max, so that the 0.5 dx skin covers the motion
  * since the lists were built); MPS_ERR_SYSTEM when out of memory. */
-enum mps_status means_create(const struct sim *s, struct means **out) MPS_MUST_CHECK;
+enum mps_status means_create(const struct sim *s, struct means **out,
+			     struct report *r) MPS_MUST_CHECK;
 void means_destroy(struct means **m);
 
 /* Call after each completed step (and after sim_create for step 0): samples when
@@ -71,18 +74,20 @@ void means_destroy(struct means **m);
  * Uses s->nb as built at the start of the step. Deterministic for any thread count. */
 void means_sample(struct means *m, const struct sim *s);
 
-/* Write DIR/means.hdf and DIR/surface_pressure.csv, each atomically (temporary name, then
- * rename). Errors are reported on stderr, naming the file. */
-enum mps_status means_write(const struct means *m, const struct sim *s,
-			    const char *dir) MPS_MUST_CHECK;
+/* Write DIR/means.hdf, DIR/surface_pressure.csv and, with a body, DIR/centreline.csv
+ * through the output object o (io/output.h), each atomically (temporary name, then rename).
+ * Errors are reported through r, naming the file. */
+enum mps_status means_write(const struct means *m, const struct sim *s, struct output *o,
+			    struct report *r) MPS_MUST_CHECK;
 
 /* The state a checkpoint must carry for a bit-for-bit restart: one contiguous buffer (a
  * header with the grid and surface sizes, the window and the last sampled step, then the
  * sums and counts). Loading checks that the buffer belongs to the same grid and surface:
- * a size or layout mismatch is MPS_ERR_INPUT (message on stderr). */
+ * a size or layout mismatch is MPS_ERR_INPUT (reported through r). */
 size_t means_state_bytes(const struct means *m);
 void means_state_save(const struct means *m, void *buf);
-enum mps_status means_state_load(struct means *m, const void *buf, size_t bytes) MPS_MUST_CHECK;
+enum mps_status means_state_load(struct means *m, const void *buf, size_t bytes,
+				 struct report *r) MPS_MUST_CHECK;
 
 /* Grid dimensions, the first node (m) and the spacing (m). */
 void means_grid_size(const struct means *m, size_t *nx, size_t *ny, double *x0, double *y0,

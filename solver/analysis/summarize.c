@@ -22,7 +22,8 @@ static const char *const stats_keys[] = {
 	"cp_mean_face_a", "cp_mean_face_b",
 	"cp_mean_face_c", "cp_mean_face_d", "cp_reference_pa", NULL};
 
-static enum mps_status write_spectrum(const char *dir, const struct stats_spectrum *sp)
+static enum mps_status write_spectrum(const char *dir, const struct stats_spectrum *sp,
+				      struct report *r)
 {
 	char path[4096];
 	snprintf(path, sizeof path, "%s/lift_spectrum.csv", dir);
@@ -34,13 +35,14 @@ static enum mps_status write_spectrum(const char *dir, const struct stats_spectr
 	for (size_t k = 0; k < sp->n; k++)
 		len += (size_t)snprintf(buf + len, cap - len, "%.9e,%.9e\n", sp->frequency[k],
 					sp->psd[k]);
-	enum mps_status rc = io_write_text_atomic(path, buf, len);
+	enum mps_status rc = io_write_text_atomic(path, buf, len, r);
 	free(buf);
 	return rc;
 }
 
 enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
 {
+	struct report rep = report_to(err);
 	char path[4096];
 	struct config c;
 	config_defaults(&c);
@@ -63,7 +65,7 @@ enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
 		force_stats_free(&st);
 		return rc;
 	}
-	if (st.spectrum.n && (rc = write_spectrum(dir, &st.spectrum)) != MPS_OK) {
+	if (st.spectrum.n && (rc = write_spectrum(dir, &st.spectrum, &rep)) != MPS_OK) {
 		force_stats_free(&st);
 		return rc;
 	}
@@ -124,5 +126,5 @@ enum mps_status summarize_run(const char *dir, FILE *out, FILE *err)
 			st.cd_pressure_mean, st.cd_viscous_mean, st.cl_rms, st.cl_rms_filtered,
 			st.st_zero_crossing, st.st_welch, st.note[0] ? "; " : "", st.note);
 	force_stats_free(&st);
-	return summary_write(&j, path);
+	return summary_write(&j, path, &rep);
 }

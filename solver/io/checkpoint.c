@@ -56,6 +56,7 @@ struct writer {
 	FILE *f;
 	uint64_t hash;
 	int ok;
+	int err; /* errno of the first failed write */
 };
 
 static void put(struct writer *w, const void *data, size_t n)
@@ -63,8 +64,10 @@ static void put(struct writer *w, const void *data, size_t n)
 	const unsigned char *b = data;
 	for (size_t i = 0; i < n; i++)
 		w->hash = (w->hash ^ b[i]) * 1099511628211ull;
-	if (w->ok && n && fwrite(data, 1, n, w->f) != n)
+	if (w->ok && n && fwrite(data, 1, n, w->f) != n) {
 		w->ok = 0;
+		w->err = errno;
+	}
 }
 
 static int get(FILE *f, uint64_t *hash, void *data, size_t n)
@@ -78,15 +81,15 @@ static int get(FILE *f, uint64_t *hash, void *data, size_t n)
 }
 
 enum mps_status checkpoint_write(const char *path, const struct sim *s, const int64_t *snap_steps,
-				 size_t n_snap, const void *extra, size_t extra_len)
+				 size_t n_snap, const void *extra, size_t extra_len,
+				 struct report *r)
 {
 	char tmp[4200];
 	snprintf(tmp, sizeof tmp, "%s.tmp", path);
-	struct writer w = {fopen(tmp, "wb"), 1469598103934665603ull, 1};
-	if (!w.f) {
-		fprintf(stderr, "%s: cannot write checkpoint: %s\n", tmp, strerror(errno));
-		return MPS_ERR_SYSTEM;
-	}
+	struct writer w = {fopen(tmp, "wb"), 1469598103934665603ull, 1, 0};
+	if (!w.f)
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: cannot write checkpoint: %s", tmp,
+				   strerror(errno));
 	const struct particles *p = s->p;
 	struct fingerprint fp;
 	fingerprint_of(s, &fp);
@@ -109,51 +112,54 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 	put(&w, extra, extra_len);
 	uint64_t h = w.hash;
 	put(&w, &h, sizeof h);
-	if (fclose(w.f) != 0 || !w.ok) {
-		fprintf(stderr, "%s: write failed\n", tmp);
-		remove(tmp);
-		return MPS_ERR_SYSTEM;
+	if (fclose(w.f) != 0 && w.ok) {
+		w.ok = 0;
+		w.err = errno;
 	}
-	return io_commit_file(tmp, path);
+	if (!w.ok) {
+		remove(tmp);
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: write failed: %s", tmp, strerror(w.err));
+	}
+	return io_commit_file(tmp, path, r);
 }
 
 /* Magic, fingerprint and state, hashed into *h; a message naming path on failure. */
 static int read_header(FILE *f, uint64_t *h, const char *path, struct fingerprint *fp,
-		       struct state *st, FILE *err)
+		       struct state *st, struct report *r)
 {
 	char magic[16];
 	if (!get(f, h, magic, sizeof magic) || memcmp(magic, MAGIC, sizeof magic) != 0) {
-		fprintf(err, "%s: not an mpsflow checkpoint (bad magic)\n", path);
+		report_fail(r, MPS_ERR_INPUT, "%s: not an mpsflow checkpoint (bad magic)", path);
 		return 0;
 	}
 	if (!get(f, h, fp, sizeof *fp) || !get(f, h, st, sizeof *st)) {
-		fprintf(err, "%s: truncated checkpoint\n", path);
+		report_fail(r, MPS_ERR_INPUT, "%s: truncated checkpoint", path);
 		return 0;
 	}
 	return 1;
 }
 
 enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_steps,
-				size_t *n_snap, void *extra, size_t extra_len, FILE *err)
+				size_t *n_snap, void *extra, size_t extra_len, struct report *r)
 {
 	FILE *f = fopen(path, "rb");
-	if (!f) {
-		fprintf(err, "%s: cannot open checkpoint: %s\n", path, strerror(errno));
-		return MPS_ERR_INPUT;
-	}
+	if (!f)
+		return report_fail(r, MPS_ERR_INPUT, "%s: cannot open checkpoint: %s", path,
+				   strerror(errno));
 	uint64_t h = 1469598103934665603ull;
 	struct fingerprint fp, mine;
 	struct state st;
 	enum mps_status rc = MPS_ERR_INPUT;
 	int64_t *snaps = NULL;
-	if (!read_header(f, &h, path, &fp, &st, err))
+	if (!read_header(f, &h, path, &fp, &st, r))
 		goto done;
 	fingerprint_of(s, &mine);
 	if (!same_case(&fp, &mine)) {
-		fprintf(err, "%s: checkpoint does not match the case: it was written for D/dx = %g, "
-			     "dt = %.9g s, capacity %llu, domain %g x %g m; the case gives D/dx = %g, "
-			     "dt = %.9g s, capacity %llu, domain %g x %g m (geometry, radii and dt "
-			     "must be the same)\n",
+		report_fail(r, MPS_ERR_INPUT,
+			    "%s: checkpoint does not match the case: it was written for D/dx = %g, "
+			    "dt = %.9g s, capacity %llu, domain %g x %g m; the case gives D/dx = %g, "
+			    "dt = %.9g s, capacity %llu, domain %g x %g m (geometry, radii and dt "
+			    "must be the same)",
 			path, fp.d_over_dx, fp.dt, (unsigned long long)fp.capacity, fp.length,
 			fp.height, mine.d_over_dx, mine.dt, (unsigned long long)mine.capacity,
 			mine.length, mine.height);
@@ -161,7 +167,7 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 	}
 	struct particles *p = s->p;
 	if (st.count < 0 || (uint64_t)st.count > p->capacity || st.n_snap < 0) {
-		fprintf(err, "%s: corrupt checkpoint (count)\n", path);
+		report_fail(r, MPS_ERR_INPUT, "%s: corrupt checkpoint (count)", path);
 		goto done;
 	}
 	p->count = (size_t)st.count;
@@ -186,8 +192,9 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 		extra_len = (size_t)elen;
 	}
 	if (ok && elen != extra_len) {
-		fprintf(err, "%s: checkpoint holds %llu bytes of time means, the case needs %zu "
-			     "(the means grid or body changed)\n",
+		report_fail(r, MPS_ERR_INPUT,
+			    "%s: checkpoint holds %llu bytes of time means, the case needs %zu "
+			    "(the means grid or body changed)",
 			path, (unsigned long long)elen, extra_len);
 		goto done;
 	}
@@ -196,7 +203,7 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 	uint64_t expect = h, stored = 0;
 	ok = ok && fread(&stored, sizeof stored, 1, f) == 1;
 	if (!ok || stored != expect) {
-		fprintf(err, "%s: truncated or damaged checkpoint (checksum)\n", path);
+		report_fail(r, MPS_ERR_INPUT, "%s: truncated or damaged checkpoint (checksum)", path);
 		goto done;
 	}
 	s->step = st.step, s->next_id = st.next_id;
@@ -213,21 +220,21 @@ done:
 	return rc;
 }
 
-enum mps_status checkpoint_peek(const char *path, struct checkpoint_info *info, FILE *err)
+enum mps_status checkpoint_peek(const char *path, struct checkpoint_info *info,
+				struct report *r)
 {
 	FILE *f = fopen(path, "rb");
-	if (!f) {
-		fprintf(err, "%s: cannot open checkpoint: %s\n", path, strerror(errno));
-		return MPS_ERR_INPUT;
-	}
+	if (!f)
+		return report_fail(r, MPS_ERR_INPUT, "%s: cannot open checkpoint: %s", path,
+				   strerror(errno));
 	uint64_t h = 0;
 	struct fingerprint fp;
 	struct state st;
 	enum mps_status rc = MPS_ERR_INPUT;
-	if (read_header(f, &h, path, &fp, &st, err)) {
+	if (read_header(f, &h, path, &fp, &st, r)) {
 		if (!(fp.d_over_dx >= 2) || !(fp.dt > 0) || st.step < 0) {
-			fprintf(err, "%s: corrupt checkpoint (D/dx %g, dt %g s, step %lld)\n", path,
-				fp.d_over_dx, fp.dt, (long long)st.step);
+			report_fail(r, MPS_ERR_INPUT, "%s: corrupt checkpoint (D/dx %g, dt %g s, "
+				    "step %lld)", path, fp.d_over_dx, fp.dt, (long long)st.step);
 		} else {
 			*info = (struct checkpoint_info){
 				.d_over_dx = fp.d_over_dx, .dt = fp.dt, .time = (double)st.step * fp.dt,

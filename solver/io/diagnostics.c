@@ -1,4 +1,5 @@
-/* diagnostics.c - diagnostics.csv writer (design note Step 13). */
+/* diagnostics.c - the per-step CSV series: diagnostics.csv rows, and opening a series for
+ * appending (diagnostics.csv, forces.csv). */
 #include "io/diagnostics.h"
 
 #include <errno.h>
@@ -14,8 +15,9 @@ const char diagnostics_header[] =
 	"t_solve_s,t_correct_s,t_boundary_s\n";
 
 enum mps_status series_open(const char *path, const char *header, long keep_until_step,
-			    FILE **out)
+			    FILE **out, struct report *r)
 {
+	*out = NULL;
 	if (keep_until_step >= 0) {
 		FILE *in = fopen(path, "r");
 		size_t cap = 1 << 20, len = 0;
@@ -23,7 +25,7 @@ enum mps_status series_open(const char *path, const char *header, long keep_unti
 		if (!buf) {
 			if (in)
 				fclose(in);
-			return MPS_ERR_SYSTEM;
+			return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory", path);
 		}
 		len = (size_t)snprintf(buf, cap, "%s", header);
 		while (in && fgets(line, sizeof line, in)) {
@@ -36,7 +38,7 @@ enum mps_status series_open(const char *path, const char *header, long keep_unti
 				char *nb = realloc(buf, cap *= 2);
 				if (!nb) {
 					free(buf), fclose(in);
-					return MPS_ERR_SYSTEM;
+					return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory", path);
 				}
 				buf = nb;
 			}
@@ -45,20 +47,23 @@ enum mps_status series_open(const char *path, const char *header, long keep_unti
 		}
 		if (in)
 			fclose(in);
-		enum mps_status rc = io_write_text_atomic(path, buf, len);
+		enum mps_status rc = io_write_text_atomic(path, buf, len, r);
 		free(buf);
 		if (rc != MPS_OK)
 			return rc;
 		*out = fopen(path, "a");
 	} else {
 		*out = fopen(path, "w");
-		if (*out)
-			fputs(header, *out);
+		if (*out && fputs(header, *out) < 0) {
+			int e = errno;
+			fclose(*out);
+			*out = NULL;
+			return report_fail(r, MPS_ERR_SYSTEM, "%s: cannot write: %s", path,
+					   strerror(e));
+		}
 	}
-	if (!*out) {
-		fprintf(stderr, "%s: cannot open: %s\n", path, strerror(errno));
-		return MPS_ERR_SYSTEM;
-	}
+	if (!*out)
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: cannot open: %s", path, strerror(errno));
 	return MPS_OK;
 }
 

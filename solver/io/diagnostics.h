@@ -1,10 +1,11 @@
 /* diagnostics.h - the per-step diagnostics series, diagnostics.csv (docs/outputs.md).
- * Appended every step, flushed at least at every checkpoint, and cut back to the
- * checkpoint's step on restart. */
+ * Appended every step (io/output.h checks each row), flushed at least at every checkpoint,
+ * and cut back to the checkpoint's step on restart. */
 #ifndef MPS_DIAGNOSTICS_H
 #define MPS_DIAGNOSTICS_H
 
 #include <stdio.h>
+#include "base/report.h"
 #include "physics/sim.h"
 
 /* Open a per-step CSV series (first column: step) for appending. With keep_until_step >= 0
@@ -12,8 +13,9 @@
  * (atomically); otherwise it is created anew with the header. Serves diagnostics.csv and
  * forces.csv. */
 enum mps_status series_open(const char *path, const char *header, long keep_until_step,
-			    FILE **out) MPS_MUST_CHECK;
+			    FILE **out, struct report *r) MPS_MUST_CHECK;
 extern const char diagnostics_header[];
+/* One row; a failed write shows in ferror(f) (errno says why). */
 void diagnostics_row(FILE *f, const struct sim *s);
 
 #endif

@@ -1,8 +1,10 @@
 /* io.h - output files: VTKHDF particle snapshots, the .hdf.series time index, atomic files.
  *
  * Every final file is written under a temporary name in the same folder and renamed into
- * place, so a crash never leaves a truncated file under a final name. Only io_hdf5.c
- * includes hdf5.h. */
+ * place, so a crash never leaves a truncated file under a final name; a write that fails
+ * (a full disk) leaves the previous file as it was and no temporary behind. Every failure
+ * is reported through r (base/report.h), naming the file and the system's reason, and
+ * returns MPS_ERR_SYSTEM. Only io_hdf5.c includes hdf5.h. */
 #ifndef MPS_IO_H
 #define MPS_IO_H
 
@@ -10,6 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "physics/particles.h"
+#include "base/report.h"
 #include "base/status.h"
 
 /* Write the non-ghost particles (F, W1, WD) of p as one VTKHDF 1.0 UnstructuredGrid file of
@@ -18,7 +21,7 @@
  * number_density (dimensionless), type (enum mps_type), id (permanent id), outlet_band (0/1).
  * Field data: TimeValue (s), Step. Written to path + ".tmp", then renamed to path. */
 enum mps_status io_write_snapshot(const char *path, const struct particles *p, double time_s,
-				  long step) MPS_MUST_CHECK;
+				  long step, struct report *r) MPS_MUST_CHECK;
 
 /* One point array of an image: doubles or int64s, nx ny values, x fastest. */
 struct io_image_array {
@@ -41,17 +44,20 @@ struct io_image_attr {
 enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0, double y0,
 			       double h, const struct io_image_array *arrays, size_t narrays,
 			       const struct io_image_attr *attrs, size_t nattrs,
-			       void *scratch) MPS_MUST_CHECK;
+			       void *scratch, struct report *r) MPS_MUST_CHECK;
 
 /* Write a ParaView file series index, {"file-series-version": "1.0", "files": [...]}, with
  * names relative to the series file's folder; atomically. */
 enum mps_status io_write_series(const char *path, const char *const *names, const double *times,
-				size_t n) MPS_MUST_CHECK;
+				size_t n, struct report *r) MPS_MUST_CHECK;
 
 /* Write text to path atomically (temporary name, fsync, rename). */
-enum mps_status io_write_text_atomic(const char *path, const char *text, size_t len) MPS_MUST_CHECK;
+enum mps_status io_write_text_atomic(const char *path, const char *text, size_t len,
+				     struct report *r) MPS_MUST_CHECK;
 
-/* Rename tmp onto final after fsync of tmp; reports errors on stderr naming both paths. */
-enum mps_status io_commit_file(const char *tmp, const char *final_path) MPS_MUST_CHECK;
+/* Rename tmp onto final after fsync of tmp; a failure, reported naming both paths, removes
+ * tmp. */
+enum mps_status io_commit_file(const char *tmp, const char *final_path,
+			       struct report *r) MPS_MUST_CHECK;
 
 #endif

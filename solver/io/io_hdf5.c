@@ -31,7 +31,8 @@
 
 struct writer {
 	const char *path; /* final path, for messages */
-	bool failed;      /* a message has been printed */
+	bool failed;      /* a message has been reported */
+	struct report *r; /* where the message goes */
 	hid_t gcpl, dcpl; /* group and dataset creation properties (images: no modification times) */
 };
 
@@ -49,7 +50,8 @@ static bool fail(struct writer *w, const char *what)
 	char msg[MSG_SIZE] = "no HDF5 error message";
 	if (!w->failed) {
 		H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, msg);
-		fprintf(stderr, "%s: cannot write %s: HDF5: %s\n", w->path, what, msg);
+		report_fail(w->r, MPS_ERR_SYSTEM, "%s: cannot write %s: HDF5: %s", w->path, what,
+			    msg);
 	}
 	H5Eclear2(H5E_DEFAULT);
 	w->failed = true;
@@ -190,19 +192,19 @@ static bool put_grid(struct writer *w, hid_t root, const struct particles *p,
 }
 
 enum mps_status io_write_snapshot(const char *path, const struct particles *p, double time_s,
-				  long step)
+				  long step, struct report *r)
 {
-	struct writer w = {path, false, H5P_DEFAULT, H5P_DEFAULT};
+	struct writer w = {path, false, r, H5P_DEFAULT, H5P_DEFAULT};
 	size_t len = strlen(path), n = 0;
 	char *tmp = malloc(len + sizeof ".tmp");
 	size_t *idx = malloc(sizeof *idx * (p->count + 1));
 	void *buf = malloc(sizeof(double) * (3 * p->count + 1));
 	if (!tmp || !idx || !buf) {
-		fprintf(stderr, "%s: out of memory for a snapshot of %zu particles\n", path, p->count);
 		free(tmp);
 		free(idx);
 		free(buf);
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory for a snapshot of %zu "
+				   "particles", path, p->count);
 	}
 	memcpy(tmp, path, len);
 	memcpy(tmp + len, ".tmp", sizeof ".tmp");
@@ -232,7 +234,7 @@ enum mps_status io_write_snapshot(const char *path, const struct particles *p, d
 
 	enum mps_status s = MPS_ERR_SYSTEM;
 	if (ok)
-		s = io_commit_file(tmp, path);
+		s = io_commit_file(tmp, path, r);
 	else if (file >= 0)
 		unlink(tmp);
 	free(tmp);
@@ -303,15 +305,14 @@ static bool image_contents(struct writer *w, hid_t file, size_t nx, size_t ny, d
  * scratch holds 2 nx ny doubles. */
 enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0, double y0,
 				   double h, const struct io_image_array *arrays, size_t narrays,
-				   const struct io_image_attr *attrs, size_t nattrs, void *scratch)
+				   const struct io_image_attr *attrs, size_t nattrs, void *scratch,
+				   struct report *r)
 {
-	struct writer w = {path, false, -1, -1}; /* creation properties set below */
+	struct writer w = {path, false, r, -1, -1}; /* creation properties set below */
 	size_t len = strlen(path);
 	char *tmp = malloc(len + sizeof ".tmp");
-	if (!tmp) {
-		fprintf(stderr, "%s: out of memory\n", path);
-		return MPS_ERR_SYSTEM;
-	}
+	if (!tmp)
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory", path);
 	memcpy(tmp, path, len);
 	memcpy(tmp + len, ".tmp", sizeof ".tmp");
 
@@ -341,7 +342,7 @@ enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0
 
 	enum mps_status st = MPS_ERR_SYSTEM;
 	if (ok)
-		st = io_commit_file(tmp, path);
+		st = io_commit_file(tmp, path, r);
 	else if (file >= 0)
 		unlink(tmp);
 	free(tmp);

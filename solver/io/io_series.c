@@ -72,16 +72,15 @@ static void add_json_string(struct text *t, const char *s)
 }
 
 enum mps_status io_write_series(const char *path, const char *const *names, const double *times,
-				size_t n)
+				size_t n, struct report *r)
 {
 	struct text t = {NULL, 0, 0, false};
 	add(&t, "{\"file-series-version\": \"1.0\", \"files\": [");
 	for (size_t i = 0; i < n; i++) {
 		if (!isfinite(times[i])) {
-			fprintf(stderr, "%s: time of '%s' is not finite (%g)\n", path, names[i],
-				times[i]);
 			free(t.s);
-			return MPS_ERR_NUMERICAL;
+			return report_fail(r, MPS_ERR_NUMERICAL, "%s: time of '%s' is not finite (%g)",
+					   path, names[i], times[i]);
 		}
 		add(&t, "%s\n  {\"name\": ", i ? "," : "");
 		add_json_string(&t, names[i]);
@@ -89,37 +88,36 @@ enum mps_status io_write_series(const char *path, const char *const *names, cons
 	}
 	add(&t, "%s]}\n", n ? "\n" : "");
 	if (t.oom) {
-		fprintf(stderr, "%s: out of memory for a series of %zu files\n", path, n);
 		free(t.s);
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory for a series of %zu files",
+				   path, n);
 	}
-	enum mps_status s = io_write_text_atomic(path, t.s, t.len);
+	enum mps_status s = io_write_text_atomic(path, t.s, t.len, r);
 	free(t.s);
 	return s;
 }
 
-enum mps_status io_write_text_atomic(const char *path, const char *text, size_t len)
+enum mps_status io_write_text_atomic(const char *path, const char *text, size_t len,
+				     struct report *r)
 {
 	size_t plen = strlen(path);
 	char *tmp = malloc(plen + sizeof ".tmp");
-	if (!tmp) {
-		fprintf(stderr, "%s: out of memory\n", path);
-		return MPS_ERR_SYSTEM;
-	}
+	if (!tmp)
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory", path);
 	memcpy(tmp, path, plen);
 	memcpy(tmp + plen, ".tmp", sizeof ".tmp");
 
 	int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0666);
 	bool ok = fd >= 0;
 	if (!ok)
-		fprintf(stderr, "%s: cannot create: %s\n", tmp, strerror(errno));
+		report_fail(r, MPS_ERR_SYSTEM, "%s: cannot create: %s", tmp, strerror(errno));
 	while (ok && len > 0) {
 		ssize_t k = write(fd, text, len);
 		if (k < 0 && errno == EINTR)
 			continue;
 		if (k <= 0) {
-			fprintf(stderr, "%s: cannot write: %s\n", tmp,
-				k < 0 ? strerror(errno) : "no progress");
+			report_fail(r, MPS_ERR_SYSTEM, "%s: cannot write: %s", tmp,
+				    k < 0 ? strerror(errno) : "no progress");
 			ok = false;
 		} else {
 			text += k;
@@ -127,12 +125,12 @@ enum mps_status io_write_text_atomic(const char *path, const char *text, size_t 
 		}
 	}
 	if (fd >= 0 && close(fd) != 0 && ok) {
-		fprintf(stderr, "%s: cannot close: %s\n", tmp, strerror(errno));
+		report_fail(r, MPS_ERR_SYSTEM, "%s: cannot close: %s", tmp, strerror(errno));
 		ok = false;
 	}
 	enum mps_status s = MPS_ERR_SYSTEM;
 	if (ok)
-		s = io_commit_file(tmp, path);
+		s = io_commit_file(tmp, path, r);
 	else if (fd >= 0)
 		unlink(tmp);
 	free(tmp);
@@ -141,12 +139,12 @@ enum mps_status io_write_text_atomic(const char *path, const char *text, size_t 
 
 /* On failure the temporary file is removed: neither a stale .tmp nor a partial final file
  * is left behind. */
-enum mps_status io_commit_file(const char *tmp, const char *final_path)
+enum mps_status io_commit_file(const char *tmp, const char *final_path, struct report *r)
 {
 	int fd = open(tmp, O_RDONLY);
 	if (fd < 0 || fsync(fd) != 0) {
-		fprintf(stderr, "%s: cannot sync before renaming to %s: %s\n", tmp, final_path,
-			strerror(errno));
+		report_fail(r, MPS_ERR_SYSTEM, "%s: cannot sync before renaming to %s: %s", tmp,
+			    final_path, strerror(errno));
 		if (fd >= 0)
 			close(fd);
 		unlink(tmp);
@@ -154,7 +152,8 @@ enum mps_status io_commit_file(const char *tmp, const char *final_path)
 	}
 	close(fd);
 	if (rename(tmp, final_path) != 0) {
-		fprintf(stderr, "%s: cannot rename to %s: %s\n", tmp, final_path, strerror(errno));
+		report_fail(r, MPS_ERR_SYSTEM, "%s: cannot rename to %s: %s", tmp, final_path,
+			    strerror(errno));
 		unlink(tmp);
 		return MPS_ERR_SYSTEM;
 	}

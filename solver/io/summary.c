@@ -102,11 +102,25 @@ enum mps_status summary_load(struct summary *j, const char *path, const char *co
 	return MPS_OK;
 }
 
-enum mps_status summary_write(struct summary *j, const char *path)
+const char *summary_close(struct summary *j, size_t *len)
 {
 	append(j, "\n}\n");
-	enum mps_status rc = j->buf ? io_write_text_atomic(path, j->buf, j->len) : MPS_ERR_SYSTEM;
+	*len = j->buf ? j->len : 0;
+	return j->buf;
+}
+
+void summary_free(struct summary *j)
+{
 	free(j->buf);
 	memset(j, 0, sizeof *j);
+}
+
+enum mps_status summary_write(struct summary *j, const char *path, struct report *r)
+{
+	size_t len;
+	const char *text = summary_close(j, &len);
+	enum mps_status rc = text ? io_write_text_atomic(path, text, len, r)
+				  : report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory", path);
+	summary_free(j);
 	return rc;
 }

@@ -4,6 +4,7 @@
 #define MPS_SUMMARY_H
 
 #include <stddef.h>
+#include "base/report.h"
 #include "base/status.h"
 
 struct summary {
@@ -22,7 +23,11 @@ void summary_raw(struct summary *j, const char *key, const char *json_value);
  * the keys listed in drop (NULL-terminated); a missing file starts empty. */
 enum mps_status summary_load(struct summary *j, const char *path,
 			     const char *const *drop) MPS_MUST_CHECK;
+/* Close the object: its text and length (NULL when out of memory); summary_free frees it. */
+const char *summary_close(struct summary *j, size_t *len);
+void summary_free(struct summary *j);
 /* Close the object and write it atomically; frees the buffer. */
-enum mps_status summary_write(struct summary *j, const char *path) MPS_MUST_CHECK;
+enum mps_status summary_write(struct summary *j, const char *path,
+			      struct report *r) MPS_MUST_CHECK;
 
 #endif
