@@ -30,6 +30,16 @@
 #              steady); both check the summary that `mpsflow summarize` rewrites
 #   no_catalyst  (a build without -DMPSFLOW_CATALYST) --catalyst and [catalyst.NAME]
 #              sections: exit 2, a message saying the build has no Catalyst, nothing written
+#   write_fail a failed write at each write site (MPSFLOW_FAIL_WRITE=FILE:N, io/output.h) of
+#              a 40-step run with the square (snapshots and checkpoints every 10 steps):
+#              exit 1 and a message naming the file and the reason; what was written before
+#              is intact (rows and snapshots as the undisturbed run's, no temporary files,
+#              the checkpoint of the expected step); the restart from that checkpoint ends
+#              bit for bit as the undisturbed run (forces.csv, checkpoint, diagnostics,
+#              snapshot index, means.hdf)
+#   full_disk  the same run into a 2.6 MB tmpfs (mount -t tmpfs; SKIP where mounting is not
+#              permitted): exit 1 naming a file of the run and 'No space left on device';
+#              its last checkpoint, copied off the full disk, restarts to the same end
 set -u
 name=$1 bin=$2 src=$3 pv=${4:-}
 work=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-cli.XXXXXX")
@@ -302,6 +312,111 @@ no_catalyst)
 		"names file, line and section"
 	"$bin" check "$work/v.ini" >/dev/null
 	expect "[ $? -eq 0 ]" "check still reads the section"
+	;;
+write_fail|full_disk)
+	# the square in the small channel, 40 steps of dt = 2.5 s: snapshots and checkpoints at
+	# steps 0 (snapshot only), 10, 20, 30, 40; means sampled from step 20
+	wf=(run "$case_file" "${small[@]}" --set flow.initial=uniform --set flow.ramp_time=0
+	    --set geometry.body=square --set shedding.kick_time=62.5 --set time.t_end=100
+	    --set output.snapshot_interval=25 --set output.checkpoint_interval=25 --quiet)
+	ref=$work/ref
+	"$bin" "${wf[@]}" --out "$ref"
+	expect "[ $? -eq 0 ] && [ \$(json_val '$ref/summary.json' steps) = 40 ]" \
+		"undisturbed run: 40 steps, exit 0"
+	# what a failed run left: every row and snapshot as the undisturbed run's, no temporary
+	# file, and (after its restart) the same end
+	intact() { # DIR LABEL [rows]: with rows, only the first rows of the series are compared
+		local d=$1 label=$2 rows=${3:-}
+		local f=$d/forces.csv g=$d/diagnostics.csv
+		[ -n "$rows" ] && { head -n $((rows + 1)) "$f" >"$d.f"; head -n $((rows + 1)) "$g" >"$d.g"; f=$d.f g=$d.g; }
+		local nf ng
+		nf=$(wc -l <"$f") ng=$(wc -l <"$g")
+		[ -n "$rows" ] && expect "[ $nf -eq $((rows + 1)) ] && [ $ng -eq $((rows + 1)) ]" \
+			"$label: every row up to the checkpoint's step $rows is there"
+		expect "[ $nf -gt 1 ] && cmp -s '$f' <(head -n $nf '$ref/forces.csv')" \
+			"$label: forces.csv rows as the undisturbed run's ($((nf - 1)) rows)"
+		expect "cmp -s <(untimed '$g') <(untimed '$ref/diagnostics.csv' | head -n $ng)" \
+			"$label: diagnostics.csv rows as the undisturbed run's ($((ng - 1)) rows)"
+		# HDF5 stores each object's modification time (seconds) in the file: two runs of the
+		# same binary differ in about 15 bytes of a snapshot; anything else is a difference
+		local snaps=0 s
+		for s in "$d"/snapshots/*.hdf; do
+			if [ "$(stat -c %s "$s")" != "$(stat -c %s "$ref/snapshots/${s##*/}")" ] ||
+				[ "$(cmp -l "$s" "$ref/snapshots/${s##*/}" | wc -l)" -gt 64 ]; then
+				snaps=-1000
+			fi
+			snaps=$((snaps + 1))
+		done
+		expect "[ $snaps -gt 0 ]" \
+			"$label: each snapshot written as the undisturbed run's but for HDF5's times ($snaps)"
+		expect "! find '$d' -name '*.tmp' | grep -q ." "$label: no temporary file left"
+	}
+	same_end() { # DIR LABEL
+		local d=$1 label=$2
+		expect "cmp -s '$ref/forces.csv' '$d/forces.csv'" "$label: forces.csv bit for bit"
+		expect "cmp -s '$ref/checkpoint.bin' '$d/checkpoint.bin'" "$label: checkpoint bit for bit"
+		expect "cmp -s <(untimed '$ref/diagnostics.csv') <(untimed '$d/diagnostics.csv')" \
+			"$label: diagnostics (non-timing columns) bit for bit"
+		expect "cmp -s '$ref/particles.hdf.series' '$d/particles.hdf.series' && cmp -s '$ref/means.hdf' '$d/means.hdf'" \
+			"$label: snapshot index and means.hdf bit for bit"
+	}
+	restart() { # DIR LABEL CHECKPOINT_STEP
+		"$bin" "${wf[@]}" --restart "$1/checkpoint.bin" 2>"$1.restart.err"
+		expect "[ $? -eq 0 ] && [ \$(json_val '$1/summary.json' steps_this_run) = $((40 - $3)) ]" \
+			"$2: restart from the checkpoint of step $3 exits 0 after $((40 - $3)) steps"
+		same_end "$1" "$2 + restart"
+	}
+	if [ "$name" = write_fail ]; then
+		# site (MPSFLOW_FAIL_WRITE), the file the message names, the last checkpoint's step
+		while read -r spec file ckpt; do
+			d=$work/fail_${spec%%[:/]*}
+			MPSFLOW_FAIL_WRITE=$spec "$bin" "${wf[@]}" --out "$d" 2>"$d.err"
+			rc=$?
+			expect "[ $rc -eq 1 ]" "$spec: exit 1 (got $rc)"
+			expect "grep -q '^$d/$file: cannot write: Input/output error' '$d.err'" \
+				"$spec: the message names $file and the reason ($(head -c 160 "$d.err"))"
+			[ "$file" = summary.json ] ||
+				expect "[ \$(json_val '$d/summary.json' exit_code) = 1 ]" "$spec: summary: exit_code 1"
+			intact "$d" "$spec"
+			restart "$d" "$spec" "$ckpt"
+		done <<-EOF
+		diagnostics.csv:25 diagnostics.csv 20
+		forces.csv:25 forces.csv 20
+		snapshots:3 snapshots/s_00000020.hdf 10
+		particles.hdf.series:3 particles.hdf.series 10
+		checkpoint.bin:2 checkpoint.bin 10
+		means.hdf:2 means.hdf 20
+		surface_pressure.csv:2 surface_pressure.csv 20
+		centreline.csv:2 centreline.csv 20
+		summary.json summary.json 40
+		EOF
+		MPSFLOW_FAIL_WRITE=forces.csv:x "$bin" "${wf[@]}" --out "$work/badspec" 2>"$work/badspec.err"
+		expect "[ $? -eq 2 ] && grep -q 'MPSFLOW_FAIL_WRITE=forces.csv:x' '$work/badspec.err'" \
+			"a malformed MPSFLOW_FAIL_WRITE: exit 2, named"
+	else
+		disk=$work/disk
+		mkdir -p "$disk"
+		if ! mount -t tmpfs -o size=2600k tmpfs "$disk" 2>"$work/mount.err"; then
+			echo "SKIP full disk: cannot mount a tmpfs ($(cat "$work/mount.err"))"
+			finish
+		fi
+		trap 'umount "$disk" 2>/dev/null; rm -rf "$work"' EXIT
+		d=$disk/run
+		"$bin" "${wf[@]}" --out "$d" 2>"$work/full.err"
+		rc=$?
+		expect "[ $rc -eq 1 ]" "full disk: exit 1 (got $rc)"
+		expect "grep -q '^$d/[^ ]*: .*No space left on device' '$work/full.err'" \
+			"full disk: the message names the file and the reason ($(head -c 200 "$work/full.err"))"
+		cp -r "$d" "$work/copy"
+		umount "$disk"
+		# the last checkpoint's rows must all be there; a row past it may be cut short
+		"$bin" "${wf[@]}" --restart "$work/copy/checkpoint.bin" --steps 0 --out "$work/peek" \
+			2>/dev/null
+		ckpt=$(json_val "$work/peek/summary.json" steps)
+		expect "[ -n '$ckpt' ] && [ '$ckpt' -gt 0 ]" "full disk: a checkpoint was kept (step $ckpt)"
+		intact "$work/copy" "full disk" "$ckpt"
+		restart "$work/copy" "full disk" "$ckpt"
+	fi
 	;;
 *)
 	echo "unknown test $name"

@@ -36,22 +36,40 @@ struct writer {
 	hid_t gcpl, dcpl; /* group and dataset creation properties (images: no modification times) */
 };
 
+/* The innermost HDF5 error: where and what, up to the first ':' or line end (the file
+ * driver's details follow there: time, descriptor, buffer), and the system's errno when the
+ * driver names one ("errno = 28"). */
+struct hdf5_error {
+	char msg[MSG_SIZE];
+	int sys_errno; /* 0: none named */
+};
+
 /* H5Ewalk callback: keep the innermost (first, walking upward) description. */
 static herr_t innermost(unsigned n, const H5E_error2_t *err, void *data)
 {
-	if (n == 0 && err->desc)
-		snprintf(data, MSG_SIZE, "%s: %s", err->func_name, err->desc);
+	struct hdf5_error *e = data;
+	if (n == 0 && err->desc) {
+		const int k = (int)strcspn(err->desc, ":\n");
+		snprintf(e->msg, sizeof e->msg, "%s: %.*s", err->func_name, k, err->desc);
+		const char *no = strstr(err->desc, "errno = ");
+		if (no)
+			e->sys_errno = atoi(no + strlen("errno = "));
+	}
 	return 0;
 }
 
 /* Report a failed HDF5 call; call it before any other HDF5 call clears the error stack. */
 static bool fail(struct writer *w, const char *what)
 {
-	char msg[MSG_SIZE] = "no HDF5 error message";
+	struct hdf5_error e = {"no HDF5 error message", 0};
 	if (!w->failed) {
-		H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, msg);
-		report_fail(w->r, MPS_ERR_SYSTEM, "%s: cannot write %s: HDF5: %s", w->path, what,
-			    msg);
+		H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, &e);
+		if (e.sys_errno > 0)
+			report_fail(w->r, MPS_ERR_SYSTEM, "%s: cannot write %s: %s (HDF5: %s)",
+				    w->path, what, strerror(e.sys_errno), e.msg);
+		else
+			report_fail(w->r, MPS_ERR_SYSTEM, "%s: cannot write %s: HDF5: %s", w->path,
+				    what, e.msg);
 	}
 	H5Eclear2(H5E_DEFAULT);
 	w->failed = true;
@@ -235,8 +253,8 @@ enum mps_status io_write_snapshot(const char *path, const struct particles *p, d
 	enum mps_status s = MPS_ERR_SYSTEM;
 	if (ok)
 		s = io_commit_file(tmp, path, r);
-	else if (file >= 0)
-		unlink(tmp);
+	else
+		unlink(tmp); /* also what a failed H5Fcreate left */
 	free(tmp);
 	return s;
 }
@@ -343,8 +361,8 @@ enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0
 	enum mps_status st = MPS_ERR_SYSTEM;
 	if (ok)
 		st = io_commit_file(tmp, path, r);
-	else if (file >= 0)
-		unlink(tmp);
+	else
+		unlink(tmp); /* also what a failed H5Fcreate left */
 	free(tmp);
 	return st;
 }
