@@ -1,5 +1,6 @@
 /* main.c - the mpsflow command line. Maps statuses to the documented exit codes:
- *   0 success, 1 system/I-O error, 2 invalid input (case file, option, restart file),
+ *   0 success, 1 system/I-O error (an output that could not be written: docs/outputs.md),
+ *   2 invalid input (case file, option, restart file, MPSFLOW_FAIL_WRITE),
  *   3 numerical failure, 4 stopped by SIGINT/SIGTERM (checkpoint written),
  *   5 capacity exhausted (particle pool, neighbour slots). */
 #include <stdio.h>
@@ -140,6 +141,8 @@ int main(int argc, char **argv)
 	if (o.restart && o.init_from)
 		return usage_error("--restart and --init-from exclude each other", NULL);
 
+	/* the one reporting context: every failure below is one line on stderr */
+	struct report report = report_to(stderr);
 	struct config cfg;
 	config_defaults(&cfg);
 	enum mps_status rc = config_load(&cfg, case_path, stderr);
@@ -152,7 +155,6 @@ int main(int argc, char **argv)
 	if (rc != MPS_OK)
 		return mps_exit_code(rc);
 
-	struct report report = report_to(stderr);
 	if (is_check)
 		return mps_exit_code(run_check(&cfg, stdout, stderr));
 	if (is_bench) {

@@ -37,9 +37,11 @@
 #              the checkpoint of the expected step); the restart from that checkpoint ends
 #              bit for bit as the undisturbed run (forces.csv, checkpoint, diagnostics,
 #              snapshot index, means.hdf)
-#   full_disk  the same run into a 2.6 MB tmpfs (mount -t tmpfs; SKIP where mounting is not
-#              permitted): exit 1 naming a file of the run and 'No space left on device';
-#              its last checkpoint, copied off the full disk, restarts to the same end
+#   full_disk  the same run into a small tmpfs (mount -t tmpfs; SKIP where mounting is not
+#              permitted), once where a snapshot and once where diagnostics.csv or
+#              forces.csv meets the full disk: exit 1 naming that file and 'No space left on
+#              device', the rows up to the last checkpoint intact, and that checkpoint,
+#              copied off the full disk, restarts to the undisturbed run's end
 set -u
 name=$1 bin=$2 src=$3 pv=${4:-}
 work=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-cli.XXXXXX")
@@ -316,9 +318,12 @@ no_catalyst)
 write_fail|full_disk)
 	# the square in the small channel, 40 steps of dt = 2.5 s: snapshots and checkpoints at
 	# steps 0 (snapshot only), 10, 20, 30, 40; means sampled from step 20
-	wf=(run "$case_file" "${small[@]}" --set flow.initial=uniform --set flow.ramp_time=0
-	    --set geometry.body=square --set shedding.kick_time=62.5 --set time.t_end=100
-	    --set output.snapshot_interval=25 --set output.checkpoint_interval=25 --quiet)
+	wf_of() { # SNAPSHOT_INTERVAL
+		wf=(run "$case_file" "${small[@]}" --set flow.initial=uniform --set flow.ramp_time=0
+		    --set geometry.body=square --set shedding.kick_time=62.5 --set time.t_end=100
+		    --set output.snapshot_interval=$1 --set output.checkpoint_interval=25 --quiet)
+	}
+	wf_of 25
 	ref=$work/ref
 	"$bin" "${wf[@]}" --out "$ref"
 	expect "[ $? -eq 0 ] && [ \$(json_val '$ref/summary.json' steps) = 40 ]" \
@@ -328,6 +333,7 @@ write_fail|full_disk)
 	intact() { # DIR LABEL [rows]: with rows, only the first rows of the series are compared
 		local d=$1 label=$2 rows=${3:-}
 		local f=$d/forces.csv g=$d/diagnostics.csv
+		expect "! find '$d' -name '*.tmp' | grep -q ." "$label: no temporary file left"
 		[ -n "$rows" ] && { head -n $((rows + 1)) "$f" >"$d.f"; head -n $((rows + 1)) "$g" >"$d.g"; f=$d.f g=$d.g; }
 		local nf ng
 		nf=$(wc -l <"$f") ng=$(wc -l <"$g")
@@ -339,6 +345,7 @@ write_fail|full_disk)
 			"$label: diagnostics.csv rows as the undisturbed run's ($((ng - 1)) rows)"
 		# HDF5 stores each object's modification time (seconds) in the file: two runs of the
 		# same binary differ in about 15 bytes of a snapshot; anything else is a difference
+		[ -d "$ref/snapshots" ] || return 0
 		local snaps=0 s
 		for s in "$d"/snapshots/*.hdf; do
 			if [ "$(stat -c %s "$s")" != "$(stat -c %s "$ref/snapshots/${s##*/}")" ] ||
@@ -349,7 +356,6 @@ write_fail|full_disk)
 		done
 		expect "[ $snaps -gt 0 ]" \
 			"$label: each snapshot written as the undisturbed run's but for HDF5's times ($snaps)"
-		expect "! find '$d' -name '*.tmp' | grep -q ." "$label: no temporary file left"
 	}
 	same_end() { # DIR LABEL
 		local d=$1 label=$2
@@ -357,8 +363,8 @@ write_fail|full_disk)
 		expect "cmp -s '$ref/checkpoint.bin' '$d/checkpoint.bin'" "$label: checkpoint bit for bit"
 		expect "cmp -s <(untimed '$ref/diagnostics.csv') <(untimed '$d/diagnostics.csv')" \
 			"$label: diagnostics (non-timing columns) bit for bit"
-		expect "cmp -s '$ref/particles.hdf.series' '$d/particles.hdf.series' && cmp -s '$ref/means.hdf' '$d/means.hdf'" \
-			"$label: snapshot index and means.hdf bit for bit"
+		expect "cmp -s '$ref/means.hdf' '$d/means.hdf' && { [ ! -e '$ref/particles.hdf.series' ] || cmp -s '$ref/particles.hdf.series' '$d/particles.hdf.series'; }" \
+			"$label: means.hdf and the snapshot index bit for bit"
 	}
 	restart() { # DIR LABEL CHECKPOINT_STEP
 		"$bin" "${wf[@]}" --restart "$1/checkpoint.bin" 2>"$1.restart.err"
@@ -396,26 +402,47 @@ write_fail|full_disk)
 	else
 		disk=$work/disk
 		mkdir -p "$disk"
-		if ! mount -t tmpfs -o size=2600k tmpfs "$disk" 2>"$work/mount.err"; then
+		if ! mount -t tmpfs -o size=1m tmpfs "$disk" 2>"$work/mount.err"; then
 			echo "SKIP full disk: cannot mount a tmpfs ($(cat "$work/mount.err"))"
 			finish
 		fi
-		trap 'umount "$disk" 2>/dev/null; rm -rf "$work"' EXIT
-		d=$disk/run
-		"$bin" "${wf[@]}" --out "$d" 2>"$work/full.err"
-		rc=$?
-		expect "[ $rc -eq 1 ]" "full disk: exit 1 (got $rc)"
-		expect "grep -q '^$d/[^ ]*: .*No space left on device' '$work/full.err'" \
-			"full disk: the message names the file and the reason ($(head -c 200 "$work/full.err"))"
-		cp -r "$d" "$work/copy"
 		umount "$disk"
-		# the last checkpoint's rows must all be there; a row past it may be cut short
-		"$bin" "${wf[@]}" --restart "$work/copy/checkpoint.bin" --steps 0 --out "$work/peek" \
-			2>/dev/null
-		ckpt=$(json_val "$work/peek/summary.json" steps)
-		expect "[ -n '$ckpt' ] && [ '$ckpt' -gt 0 ]" "full disk: a checkpoint was kept (step $ckpt)"
-		intact "$work/copy" "full disk" "$ckpt"
-		restart "$work/copy" "full disk" "$ckpt"
+		trap 'umount "$disk" 2>/dev/null; rm -rf "$work"' EXIT
+		# LABEL SIZE PATTERN: the run into a tmpfs of SIZE must stop naming a file that
+		# matches PATTERN; its last checkpoint, copied off, restarts to the undisturbed end
+		full() {
+			local label=$1 size=$2 pattern=$3 d=$disk/run c=$work/copy_$1
+			mount -t tmpfs -o size="$size" tmpfs "$disk"
+			"$bin" "${wf[@]}" --out "$d" 2>"$work/$label.err"
+			local rc=$?
+			expect "[ $rc -eq 1 ]" "$label: exit 1 (got $rc)"
+			expect "grep -Eq '^$d/$pattern: .*No space left on device' '$work/$label.err'" \
+				"$label: the message names the file and the reason ($(head -c 200 "$work/$label.err"))"
+			cp -r "$d" "$c"
+			umount "$disk"
+			# the rows up to the last checkpoint must all be there; one after it may be cut
+			"$bin" "${wf[@]}" --restart "$c/checkpoint.bin" --steps 0 --out "$c.peek" 2>/dev/null
+			local ckpt
+			ckpt=$(json_val "$c.peek/summary.json" steps)
+			expect "[ -n '$ckpt' ] && [ '$ckpt' -gt 0 ]" "$label: a checkpoint was kept (step $ckpt)"
+			intact "$c" "$label" "$ckpt"
+			restart "$c" "$label" "$ckpt"
+		}
+		# a snapshot meets the full disk: 2.6 MB hold the snapshots of steps 0 and 10, the
+		# checkpoint and the means of step 10, not the snapshot of step 20
+		full full_disk_snapshot 2600k 'snapshots/s_[0-9]*[.]hdf'
+		# diagnostics.csv or forces.csv meets it: without snapshots, a disk of exactly the
+		# pages the files take after the checkpoint of step 10 (measured by a 10-step run):
+		# the next page a series needs (at the flush before the checkpoint of step 20) is
+		# refused, a checkpoint needs more and is not reached
+		wf_of 0
+		ref=$work/ref_nosnap
+		"$bin" "${wf[@]}" --out "$ref"
+		expect "[ $? -eq 0 ]" "undisturbed run without snapshots: exit 0"
+		"$bin" "${wf[@]}" --steps 10 --out "$work/ten"
+		pages=$(find "$work/ten" -type f ! -name summary.json -printf '%s\n' |
+			awk '{p += int(($1 + 4095) / 4096)} END {print p}')
+		full full_disk_series $((pages * 4))k '(diagnostics|forces)[.]csv'
 	fi
 	;;
 *)
