@@ -44,8 +44,6 @@ static_assert(sizeof(vtkIdType) == sizeof(int64_t) && sizeof(vtkTypeInt64) == si
 
 namespace {
 
-double wall_now() { return clock_seconds(); }
-
 struct pipeline {
 	std::string name, script;
 	long every = 1;
@@ -100,7 +98,7 @@ extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, si
 					   struct catalyst **out, struct report *r)
 {
 	*out = nullptr;
-	const double t0 = wall_now();
+	const double t0 = clock_seconds();
 	for (size_t k = 0; k < n; k++) {
 		FILE *f = fopen(specs[k].script, "r");
 		if (!f) {
@@ -154,7 +152,7 @@ extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, si
 	c->description = vtkSmartPointer<vtkCPDataDescription>::New();
 	c->description->AddInput("input");
 	c->grid = vtkSmartPointer<vtkPolyData>::New();
-	c->cost.init_s = wall_now() - t0;
+	c->cost.init_s = clock_seconds() - t0;
 	*out = c;
 	return MPS_OK;
 }
@@ -241,13 +239,13 @@ extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, doubl
 	if (p->count > c->capacity)
 		return report_fail(r, MPS_ERR_SYSTEM, "catalyst: %zu particles exceed the "
 				   "adaptor's capacity %zu", p->count, c->capacity);
-	const double t0 = wall_now();
+	const double t0 = clock_seconds();
 	fill_grid(c, p, step, time);
 	vtkCPDataDescription *d = c->description;
 	for (pipeline &pl : c->pipelines) {
 		if (pl.dead || step % pl.every != 0)
 			continue;
-		const double t1 = wall_now();
+		const double t1 = clock_seconds();
 		d->SetTimeData(time, step);
 		d->SetForceOutput(false);
 		int ok = 1;
@@ -255,7 +253,7 @@ extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, doubl
 			d->GetInputDescriptionByName("input")->SetGrid(c->grid);
 			ok = pl.processor->CoProcess(d);
 		}
-		const double spent = wall_now() - t1;
+		const double spent = clock_seconds() - t1;
 		pl.seconds += spent;
 		if (pl.calls++ == 0)
 			pl.first_s = spent;
@@ -277,7 +275,7 @@ extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, doubl
 				    pl.script.c_str(), step, time);
 		}
 	}
-	c->cost.execute_s += wall_now() - t0;
+	c->cost.execute_s += clock_seconds() - t0;
 	c->cost.calls++;
 	return MPS_OK;
 }
@@ -286,11 +284,11 @@ extern "C" void catalyst_finalize(struct catalyst *c)
 {
 	if (!c || c->finalized)
 		return;
-	const double t0 = wall_now();
+	const double t0 = clock_seconds();
 	for (pipeline &pl : c->pipelines)
 		pl.processor->Finalize();
 	c->finalized = 1;
-	c->cost.finalize_s = wall_now() - t0;
+	c->cost.finalize_s = clock_seconds() - t0;
 }
 
 extern "C" struct catalyst_cost catalyst_cost(const struct catalyst *c) { return c->cost; }
