@@ -13,12 +13,13 @@
  * capacity at creation, so no memory is allocated per call. */
 #include "catalyst.h"
 
+#include "base/clock.h"
+
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <string>
 #include <vector>
 
@@ -42,13 +43,6 @@ static_assert(sizeof(vtkIdType) == sizeof(int64_t) && sizeof(vtkTypeInt64) == si
 	      "ids are 64-bit");
 
 namespace {
-
-double wall_now()
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 struct pipeline {
 	std::string name, script;
@@ -101,30 +95,29 @@ static vtkSmartPointer<A> borrowed(const char *name, T *data, vtkIdType n)
 extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, size_t n,
 					   const char *out_dir, size_t capacity,
 					   const struct catalyst_case *info,
-					   struct catalyst **out, FILE *err)
+					   struct catalyst **out, struct report *r)
 {
 	*out = nullptr;
-	const double t0 = wall_now();
+	const double t0 = clock_seconds();
 	for (size_t k = 0; k < n; k++) {
 		FILE *f = fopen(specs[k].script, "r");
 		if (!f) {
-			fprintf(err, "catalyst: pipeline '%s': script %s: cannot read: %s\n",
-				specs[k].name, specs[k].script, strerror(errno));
-			return MPS_ERR_INPUT;
+			return report_fail(r, MPS_ERR_INPUT,
+					   "catalyst: pipeline '%s': script %s: cannot read: %s",
+					   specs[k].name, specs[k].script, strerror(errno));
 		}
 		fclose(f);
 	}
-	if (mkdir_p(out_dir) != 0) {
-		fprintf(err, "%s: cannot create folder: %s\n", out_dir, strerror(errno));
-		return MPS_ERR_SYSTEM;
-	}
+	if (mkdir_p(out_dir) != 0)
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: cannot create folder: %s", out_dir,
+				   strerror(errno));
 	/* Extractors write relative to ParaView's extracts output directory; this variable
 	 * overrides what a script sets, so every script writes into the run's folder. */
 	setenv("PARAVIEW_OVERRIDE_EXTRACTS_OUTPUT_DIRECTORY", out_dir, 1);
 
 	auto *c = new (std::nothrow) catalyst;
 	if (!c)
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "catalyst: out of memory");
 	try {
 		c->out_dir = out_dir;
 		c->info = *info;
@@ -135,7 +128,8 @@ extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, si
 		c->connect.assign(capacity, 0);
 	} catch (...) {
 		delete c;
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "catalyst: out of memory for %zu particles",
+				   capacity);
 	}
 	for (size_t k = 0; k < n; k++) {
 		pipeline pl;
@@ -146,8 +140,9 @@ extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, si
 		pl.processor->Initialize();
 		vtkNew<vtkCPPythonScriptV2Pipeline> script;
 		if (!script->Initialize(pl.script.c_str())) {
-			fprintf(err, "catalyst: pipeline '%s': script %s could not be prepared\n",
-				pl.name.c_str(), pl.script.c_str());
+			report_fail(r, MPS_ERR_INPUT,
+				    "catalyst: pipeline '%s': script %s could not be prepared",
+				    pl.name.c_str(), pl.script.c_str());
 			delete c;
 			return MPS_ERR_INPUT;
 		}
@@ -157,7 +152,7 @@ extern "C" enum mps_status catalyst_create(const struct catalyst_spec *specs, si
 	c->description = vtkSmartPointer<vtkCPDataDescription>::New();
 	c->description->AddInput("input");
 	c->grid = vtkSmartPointer<vtkPolyData>::New();
-	c->cost.init_s = wall_now() - t0;
+	c->cost.init_s = clock_seconds() - t0;
 	*out = c;
 	return MPS_OK;
 }
@@ -236,20 +231,21 @@ static void fill_grid(struct catalyst *c, const struct particles *p, long step, 
 }
 
 extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, double time,
-					    const struct particles *p, int *failed, FILE *err)
+					    const struct particles *p, int *failed, struct report *r)
 {
 	*failed = 0;
 	if (!catalyst_due(c, step))
 		return MPS_OK;
 	if (p->count > c->capacity)
-		return MPS_ERR_SYSTEM;
-	const double t0 = wall_now();
+		return report_fail(r, MPS_ERR_SYSTEM, "catalyst: %zu particles exceed the "
+				   "adaptor's capacity %zu", p->count, c->capacity);
+	const double t0 = clock_seconds();
 	fill_grid(c, p, step, time);
 	vtkCPDataDescription *d = c->description;
 	for (pipeline &pl : c->pipelines) {
 		if (pl.dead || step % pl.every != 0)
 			continue;
-		const double t1 = wall_now();
+		const double t1 = clock_seconds();
 		d->SetTimeData(time, step);
 		d->SetForceOutput(false);
 		int ok = 1;
@@ -257,7 +253,7 @@ extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, doubl
 			d->GetInputDescriptionByName("input")->SetGrid(c->grid);
 			ok = pl.processor->CoProcess(d);
 		}
-		const double spent = wall_now() - t1;
+		const double spent = clock_seconds() - t1;
 		pl.seconds += spent;
 		if (pl.calls++ == 0)
 			pl.first_s = spent;
@@ -270,16 +266,16 @@ extern "C" enum mps_status catalyst_execute(struct catalyst *c, long step, doubl
 		if (!pl.loaded) {
 			/* The first call imports the script: it did not load, it never will. */
 			pl.dead = 1;
-			fprintf(err, "catalyst: pipeline '%s' (script %s): the script failed to load "
-				"at step %ld (Python traceback above); the pipeline is switched off\n",
-				pl.name.c_str(), pl.script.c_str(), step);
+			report_note(r, "catalyst: pipeline '%s' (script %s): the script failed to "
+				    "load at step %ld (Python traceback above); the pipeline is "
+				    "switched off", pl.name.c_str(), pl.script.c_str(), step);
 		} else {
-			fprintf(err, "catalyst: pipeline '%s' (script %s): Python error at step %ld, "
-				"t = %.6g s (traceback above)\n", pl.name.c_str(), pl.script.c_str(),
-				step, time);
+			report_note(r, "catalyst: pipeline '%s' (script %s): Python error at step "
+				    "%ld, t = %.6g s (traceback above)", pl.name.c_str(),
+				    pl.script.c_str(), step, time);
 		}
 	}
-	c->cost.execute_s += wall_now() - t0;
+	c->cost.execute_s += clock_seconds() - t0;
 	c->cost.calls++;
 	return MPS_OK;
 }
@@ -288,11 +284,11 @@ extern "C" void catalyst_finalize(struct catalyst *c)
 {
 	if (!c || c->finalized)
 		return;
-	const double t0 = wall_now();
+	const double t0 = clock_seconds();
 	for (pipeline &pl : c->pipelines)
 		pl.processor->Finalize();
 	c->finalized = 1;
-	c->cost.finalize_s = wall_now() - t0;
+	c->cost.finalize_s = clock_seconds() - t0;
 }
 
 extern "C" struct catalyst_cost catalyst_cost(const struct catalyst *c) { return c->cost; }

@@ -1,5 +1,6 @@
 /* main.c - the mpsflow command line. Maps statuses to the documented exit codes:
- *   0 success, 1 system/I-O error, 2 invalid input (case file, option, restart file),
+ *   0 success, 1 system/I-O error (an output that could not be written: docs/outputs.md),
+ *   2 invalid input (case file, option, restart file, MPSFLOW_FAIL_WRITE),
  *   3 numerical failure, 4 stopped by SIGINT/SIGTERM (checkpoint written),
  *   5 capacity exhausted (particle pool, neighbour slots). */
 #include <stdio.h>
@@ -11,6 +12,7 @@
 #include "check.h"
 #include "run.h"
 #include "analysis/summarize.h"
+#include "base/report.h"
 #include "base/version.h"
 
 static const char USAGE[] =
@@ -67,6 +69,7 @@ int main(int argc, char **argv)
 		return 0;
 	}
 	const char *cmd = argv[1];
+	/* the one reporting context: every failure below is one line on stderr */
 	struct report rep = report_to(stderr);
 	if (!strcmp(cmd, "summarize")) {
 		if (argc != 3)
@@ -152,27 +155,12 @@ int main(int argc, char **argv)
 		rc = config_finish(&cfg, &rep);
 	if (rc != MPS_OK)
 		return mps_exit_code(rc);
-#ifndef MPSFLOW_HAVE_CATALYST
-	if (is_run && cfg.n_pipelines > 0) {
-		const struct config_pipeline *pl = &cfg.pipelines[0];
-		char where[1100];
-		if (pl->line > 0)
-			snprintf(where, sizeof where, "%s:%d: [catalyst.%s]", case_path, pl->line,
-				 pl->name);
-		else
-			snprintf(where, sizeof where, "--catalyst %s", pl->script);
-		fprintf(stderr, "mpsflow: %s: this build has no Catalyst (allowed: no --catalyst "
-			"and no [catalyst.NAME] section; rebuild with -DMPSFLOW_CATALYST=ON for "
-			"in-situ pipelines)\n", where);
-		return 2;
-	}
-#endif
 
 	if (is_check)
 		return mps_exit_code(check_case(&cfg, stdout, &rep));
 	if (is_bench) {
 		bo.restart = o.restart;
-		return mps_exit_code(bench_case(&cfg, &bo, stdout, stderr));
+		return mps_exit_code(bench_case(&cfg, &bo, stdout, &rep));
 	}
 
 	char command[4096];
@@ -182,5 +170,7 @@ int main(int argc, char **argv)
 		len += (size_t)snprintf(command + len, sizeof command - len, "%s%s", a ? " " : "",
 					argv[a]);
 	o.command = command;
-	return mps_exit_code(run_case(&cfg, &o, stderr));
+	o.progress = stderr;
+	o.fail_write = getenv("MPSFLOW_FAIL_WRITE");
+	return mps_exit_code(run_case(&cfg, &o, &rep));
 }

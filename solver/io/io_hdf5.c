@@ -31,25 +31,45 @@
 
 struct writer {
 	const char *path; /* final path, for messages */
-	bool failed;      /* a message has been printed */
+	bool failed;      /* a message has been reported */
+	struct report *r; /* where the message goes */
 	hid_t gcpl, dcpl; /* group and dataset creation properties (images: no modification times) */
+};
+
+/* The innermost HDF5 error: where and what, up to the first ':' or line end (the file
+ * driver's details follow there: time, descriptor, buffer), and the system's errno when the
+ * driver names one ("errno = 28"). */
+struct hdf5_error {
+	char msg[MSG_SIZE];
+	int sys_errno; /* 0: none named */
 };
 
 /* H5Ewalk callback: keep the innermost (first, walking upward) description. */
 static herr_t innermost(unsigned n, const H5E_error2_t *err, void *data)
 {
-	if (n == 0 && err->desc)
-		snprintf(data, MSG_SIZE, "%s: %s", err->func_name, err->desc);
+	struct hdf5_error *e = data;
+	if (n == 0 && err->desc) {
+		const int k = (int)strcspn(err->desc, ":\n");
+		snprintf(e->msg, sizeof e->msg, "%s: %.*s", err->func_name, k, err->desc);
+		const char *no = strstr(err->desc, "errno = ");
+		if (no)
+			e->sys_errno = atoi(no + strlen("errno = "));
+	}
 	return 0;
 }
 
 /* Report a failed HDF5 call; call it before any other HDF5 call clears the error stack. */
 static bool fail(struct writer *w, const char *what)
 {
-	char msg[MSG_SIZE] = "no HDF5 error message";
+	struct hdf5_error e = {"no HDF5 error message", 0};
 	if (!w->failed) {
-		H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, msg);
-		fprintf(stderr, "%s: cannot write %s: HDF5: %s\n", w->path, what, msg);
+		H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, &e);
+		if (e.sys_errno > 0)
+			report_fail(w->r, MPS_ERR_SYSTEM, "%s: cannot write %s: %s (HDF5: %s)",
+				    w->path, what, strerror(e.sys_errno), e.msg);
+		else
+			report_fail(w->r, MPS_ERR_SYSTEM, "%s: cannot write %s: HDF5: %s", w->path,
+				    what, e.msg);
 	}
 	H5Eclear2(H5E_DEFAULT);
 	w->failed = true;
@@ -190,19 +210,19 @@ static bool put_grid(struct writer *w, hid_t root, const struct particles *p,
 }
 
 enum mps_status io_write_snapshot(const char *path, const struct particles *p, double time_s,
-				  long step)
+				  long step, struct report *r)
 {
-	struct writer w = {path, false, H5P_DEFAULT, H5P_DEFAULT};
+	struct writer w = {path, false, r, H5P_DEFAULT, H5P_DEFAULT};
 	size_t len = strlen(path), n = 0;
 	char *tmp = malloc(len + sizeof ".tmp");
 	size_t *idx = malloc(sizeof *idx * (p->count + 1));
 	void *buf = malloc(sizeof(double) * (3 * p->count + 1));
 	if (!tmp || !idx || !buf) {
-		fprintf(stderr, "%s: out of memory for a snapshot of %zu particles\n", path, p->count);
 		free(tmp);
 		free(idx);
 		free(buf);
-		return MPS_ERR_SYSTEM;
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory for a snapshot of %zu "
+				   "particles", path, p->count);
 	}
 	memcpy(tmp, path, len);
 	memcpy(tmp + len, ".tmp", sizeof ".tmp");
@@ -232,9 +252,9 @@ enum mps_status io_write_snapshot(const char *path, const struct particles *p, d
 
 	enum mps_status s = MPS_ERR_SYSTEM;
 	if (ok)
-		s = io_commit_file(tmp, path);
-	else if (file >= 0)
-		unlink(tmp);
+		s = io_commit_file(tmp, path, r);
+	else
+		unlink(tmp); /* also what a failed H5Fcreate left */
 	free(tmp);
 	return s;
 }
@@ -303,15 +323,14 @@ static bool image_contents(struct writer *w, hid_t file, size_t nx, size_t ny, d
  * scratch holds 2 nx ny doubles. */
 enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0, double y0,
 				   double h, const struct io_image_array *arrays, size_t narrays,
-				   const struct io_image_attr *attrs, size_t nattrs, void *scratch)
+				   const struct io_image_attr *attrs, size_t nattrs, void *scratch,
+				   struct report *r)
 {
-	struct writer w = {path, false, -1, -1}; /* creation properties set below */
+	struct writer w = {path, false, r, -1, -1}; /* creation properties set below */
 	size_t len = strlen(path);
 	char *tmp = malloc(len + sizeof ".tmp");
-	if (!tmp) {
-		fprintf(stderr, "%s: out of memory\n", path);
-		return MPS_ERR_SYSTEM;
-	}
+	if (!tmp)
+		return report_fail(r, MPS_ERR_SYSTEM, "%s: out of memory", path);
 	memcpy(tmp, path, len);
 	memcpy(tmp + len, ".tmp", sizeof ".tmp");
 
@@ -341,9 +360,9 @@ enum mps_status io_write_image(const char *path, size_t nx, size_t ny, double x0
 
 	enum mps_status st = MPS_ERR_SYSTEM;
 	if (ok)
-		st = io_commit_file(tmp, path);
-	else if (file >= 0)
-		unlink(tmp);
+		st = io_commit_file(tmp, path, r);
+	else
+		unlink(tmp); /* also what a failed H5Fcreate left */
 	free(tmp);
 	return st;
 }
