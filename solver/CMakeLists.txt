@@ -37,6 +37,9 @@ add_library(mpsflow_physics STATIC
   physics/boundary.c
   physics/ppe.c
   physics/amg.c
+  physics/lattice.c
+  physics/domain.c
+  physics/debug.c
   physics/sim.c
   physics/forces.c
 )

@@ -28,7 +28,7 @@ enum mps_status remap_fields(const struct particles *src, const struct neighbour
 			if (src->type[j] != MPS_FLUID)
 				continue;
 			double ox, oy;
-			box_sep(&nb->box, src->x[j] - x, src->y[j] - y, &ox, &oy);
+			neighbours_separation(nb, src->x[j] - x, src->y[j] - y, &ox, &oy);
 			const double w = kernel_w(sqrt(ox * ox + oy * oy), radius);
 			const double xi = ox / radius, eta = oy / radius;
 			m00 += w, m01 += w * xi, m02 += w * eta;
@@ -45,7 +45,7 @@ enum mps_status remap_fields(const struct particles *src, const struct neighbour
 			if (src->type[j] != MPS_FLUID)
 				continue;
 			double ox, oy;
-			box_sep(&nb->box, src->x[j] - x, src->y[j] - y, &ox, &oy);
+			neighbours_separation(nb, src->x[j] - x, src->y[j] - y, &ox, &oy);
 			double w = kernel_w(sqrt(ox * ox + oy * oy), radius);
 			if (linear)
 				w *= (c0 + c1 * ox / radius + c2 * oy / radius) / det;
@@ -69,7 +69,7 @@ enum mps_status remap_fields(const struct particles *src, const struct neighbour
 		for (size_t q = 0; q < found; q++) {
 			const uint32_t j = buf[q];
 			double ox, oy;
-			box_sep(&nb->box, src->x[j] - x, src->y[j] - y, &ox, &oy);
+			neighbours_separation(nb, src->x[j] - x, src->y[j] - y, &ox, &oy);
 			if (src->type[j] == MPS_FLUID && ox * ox + oy * oy < best)
 				best = ox * ox + oy * oy, jb = j;
 		}
@@ -97,12 +97,13 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 	const double t = ck.time;
 	/* the source: the same case at the checkpoint's resolution, time step, radii and wall
 	 * layers (only its fluid particles are read from; the run keeps its own) */
-	struct config c = s->cfg;
+	struct config c = s->dom.cfg;
 	c.d_over_dx = ck.d_over_dx, c.dt = ck.dt;
 	c.re_n_over_dx = ck.re_n_over_dx, c.re_g_over_dx = ck.re_g_over_dx;
 	c.re_l_over_dx = ck.re_l_over_dx, c.wall_layers = ck.wall_layers;
 	struct sim *src = NULL;
-	if ((rc = sim_create(&c, &src, err)) != MPS_OK) {
+	struct report rep = report_to(err);
+	if ((rc = sim_create(&c, &src, &rep)) != MPS_OK) {
 		fprintf(err, "%s: cannot set up the case at the checkpoint's D/dx = %g, dt = %g s\n",
 			path, ck.d_over_dx, ck.dt);
 		return rc;
@@ -119,9 +120,9 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 		fprintf(err, "%s: too many neighbours round particle %lld of the checkpoint\n", path,
 			(long long)src->p->id[worst]);
 	if (rc == MPS_OK) {
-		if ((rc = remap_fields(src->p, src->nb, 2.1 * src->geo.dx, s->p, counts)) != MPS_OK)
+		if ((rc = remap_fields(src->p, src->nb, 2.1 * src->dom.geo.dx, s->p, counts)) != MPS_OK)
 			fprintf(err, "%s: no memory for the remap\n", path);
-		s->step = lround(t / s->dt);
+		s->counters.step = lround(t / s->dom.dt);
 	}
 	sim_destroy(&src);
 	return rc;

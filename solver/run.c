@@ -111,12 +111,12 @@ static enum mps_status write_series(const char *dir, const struct series *se, do
 static enum mps_status snapshot(const char *dir, const struct sim *s, struct series *se)
 {
 	char path[4096];
-	snprintf(path, sizeof path, "%s/snapshots/s_%08ld.hdf", dir, s->step);
-	enum mps_status rc = io_write_snapshot(path, s->p, sim_time(s), s->step);
+	snprintf(path, sizeof path, "%s/snapshots/s_%08ld.hdf", dir, s->counters.step);
+	enum mps_status rc = io_write_snapshot(path, s->p, sim_time(s), s->counters.step);
 	if (rc == MPS_OK)
-		rc = series_add(se, s->step);
+		rc = series_add(se, s->counters.step);
 	if (rc == MPS_OK)
-		rc = write_series(dir, se, s->dt);
+		rc = write_series(dir, se, s->dom.dt);
 	return rc;
 }
 
@@ -147,12 +147,12 @@ static void progress(const struct sim *s, long stop, double t_wall0, long step0,
 		     int final)
 {
 	double el = wall_now() - t_wall0;
-	double rate = el > 0.0 ? (double)(s->step - step0) / el : 0.0;
-	double eta = rate > 0.0 ? (double)(stop - s->step) / rate : 0.0;
-	double du = s->cfg.d / s->cfg.u;
+	double rate = el > 0.0 ? (double)(s->counters.step - step0) / el : 0.0;
+	double eta = rate > 0.0 ? (double)(stop - s->counters.step) / rate : 0.0;
+	double du = s->dom.cfg.d / s->dom.cfg.u;
 	fprintf(stderr, "%st = %.4g s (%.3f D/U)  step %ld/%ld  %.1f steps/s  ETA %.0f s  "
 			"PPE %d it  fluid %zu%s",
-		tty ? "\r" : "", sim_time(s), sim_time(s) / du, s->step, stop, rate, eta,
+		tty ? "\r" : "", sim_time(s), sim_time(s) / du, s->counters.step, stop, rate, eta,
 		s->diag.ppe_iterations, s->diag.n_fluid, tty && !final ? "   " : "\n");
 	fflush(stderr);
 }
@@ -177,15 +177,15 @@ static enum mps_status write_resolved_config(const char *dir, const struct confi
 static enum mps_status insitu_start(const char *dir, const struct sim *s, struct catalyst **cat,
 				    FILE *err)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	struct catalyst_spec specs[MPS_CONFIG_MAX_PIPELINES];
 	char out[4096];
 
 	for (int k = 0; k < c->n_pipelines; k++)
 		specs[k] = (struct catalyst_spec){ .name = c->pipelines[k].name,
 						   .script = c->pipelines[k].script_path,
-						   .every = every(c->pipelines[k].interval, s->dt) };
-	const struct catalyst_case info = { .dx = s->geo.dx, .d = c->d, .u_ref = c->u,
+						   .every = every(c->pipelines[k].interval, s->dom.dt) };
+	const struct catalyst_case info = { .dx = s->dom.geo.dx, .d = c->d, .u_ref = c->u,
 					    .centre_x = c->centre_x, .centre_y = c->centre_y,
 					    .length = c->length, .height = c->height,
 					    .body = c->body == MPS_BODY_SQUARE };
@@ -195,15 +195,16 @@ static enum mps_status insitu_start(const char *dir, const struct sim *s, struct
 }
 
 /* The pipelines due at this step; a Python error stops the run if catalyst.on_error says. */
-static enum mps_status insitu_step(struct catalyst *cat, struct sim *s, FILE *err)
+static enum mps_status insitu_step(struct catalyst *cat, struct sim *s, struct report *rep,
+				   FILE *err)
 {
 	int failed = 0;
-	enum mps_status rc = catalyst_execute(cat, s->step, sim_time(s), s->p, &failed, err);
-	if (rc == MPS_OK && failed && s->cfg.catalyst_on_error == MPS_CATALYST_STOP) {
-		snprintf(s->fail_message, sizeof s->fail_message,
-			 "a Catalyst pipeline failed at step %ld (catalyst.on_error = stop)", s->step);
-		fprintf(err, "mpsflow: %s\n", s->fail_message);
-		rc = MPS_ERR_INPUT;
+	enum mps_status rc = catalyst_execute(cat, s->counters.step, sim_time(s), s->p, &failed, err);
+	if (rc == MPS_OK && failed && s->dom.cfg.catalyst_on_error == MPS_CATALYST_STOP) {
+		rc = report_fail(rep, MPS_ERR_INPUT,
+				 "a Catalyst pipeline failed at step %ld (catalyst.on_error = stop)",
+				 s->counters.step);
+		fprintf(err, "mpsflow: %s\n", rep->last);
 	}
 	return rc;
 }
@@ -254,18 +255,19 @@ static void insitu_summary(const char *dir, const struct catalyst *cat, const st
 #endif
 
 static void summarise(const char *dir, const struct sim *s, const struct run_options *o,
-		      enum mps_status rc, double wall, long steps_here, double ppe_it_sum)
+		      enum mps_status rc, const char *message, double wall, long steps_here,
+		      double ppe_it_sum)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const double du = c->d / c->u;
 	struct summary j;
 	summary_init(&j);
 	summary_str(&j, "case", c->name);
 	summary_num(&j, "re", config_re(c));
 	summary_num(&j, "d_over_dx", c->d_over_dx);
-	summary_num(&j, "dt_s", s->dt);
-	summary_num(&j, "dt_over_d_u", s->dt / du);
-	summary_int(&j, "steps", s->step);
+	summary_num(&j, "dt_s", s->dom.dt);
+	summary_num(&j, "dt_over_d_u", s->dom.dt / du);
+	summary_int(&j, "steps", s->counters.step);
 	summary_num(&j, "t_end_s", sim_time(s));
 	summary_num(&j, "t_end_over_d_u", sim_time(s) / du);
 	summary_num(&j, "wall_s", wall);
@@ -275,18 +277,18 @@ static void summarise(const char *dir, const struct sim *s, const struct run_opt
 	summary_str(&j, "command", o->command ? o->command : "");
 	summary_int(&j, "exit_code", mps_exit_code(rc));
 	summary_str(&j, "exit_reason", reason_of(rc));
-	summary_str(&j, "message", rc == MPS_OK ? "" : s->fail_message);
+	summary_str(&j, "message", rc == MPS_OK ? "" : message);
 	summary_str(&j, "restarted_from", o->restart ? o->restart : "");
 	summary_str(&j, "initialised_from", o->init_from ? o->init_from : "");
 	summary_int(&j, "steps_this_run", steps_here);
 	summary_num(&j, "steps_per_s", wall > 0.0 ? (double)steps_here / wall : 0.0);
 	summary_int(&j, "particles_capacity", (long long)s->p->capacity);
 	summary_int(&j, "fluid_final", (long long)s->diag.n_fluid);
-	summary_int(&j, "inflow_column", (long long)s->geo.n_col);
+	summary_int(&j, "inflow_column", (long long)s->dom.geo.n_col);
 	summary_num(&j, "nd_dev_mean_final", s->diag.nd_dev_mean);
 	summary_num(&j, "ppe_iterations_mean", steps_here ? ppe_it_sum / (double)steps_here : 0.0);
-	summary_int(&j, "collisions_total", s->collisions_total);
-	summary_int(&j, "escapes_total", s->escapes_total);
+	summary_int(&j, "collisions_total", s->counters.collisions_total);
+	summary_int(&j, "escapes_total", s->counters.escapes_total);
 	char path[4096];
 	snprintf(path, sizeof path, "%s/summary.json", dir);
 	if (summary_write(&j, path) != MPS_OK)
@@ -304,7 +306,8 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 #ifdef MPSFLOW_HAVE_CATALYST
 	struct catalyst *cat = NULL;
 #endif
-	enum mps_status rc = sim_create(cfg, &s, err);
+	struct report create_rep = report_to(err), rep = report_to(NULL);
+	enum mps_status rc = sim_create(cfg, &s, &create_rep);
 	if (rc != MPS_OK)
 		return rc;
 	if ((rc = means_create(s, &means)) != MPS_OK)
@@ -343,30 +346,30 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		fprintf(err, "mpsflow: started from %s at t = %.6g s = %.4g D/U (step %ld): fluid "
 			     "u, v, P from a linear fit at %zu particles, Shepard %zu, nearest %zu, "
 			     "none %zu\n",
-			o->init_from, sim_time(s), sim_time(s) * cfg->u / cfg->d, s->step, rn.linear,
+			o->init_from, sim_time(s), sim_time(s) * cfg->u / cfg->d, s->counters.step, rn.linear,
 			rn.shepard, rn.nearest, rn.empty);
 	}
 	char path[4096];
 	/* in-situ only (snapshot_interval = 0): no snapshots folder either */
 	snprintf(path, sizeof path, "%s%s", dir,
-		 every(cfg->snapshot_interval, s->dt) ? "/snapshots" : "");
+		 every(cfg->snapshot_interval, s->dom.dt) ? "/snapshots" : "");
 	if ((rc = mkdir_p(path)) != MPS_OK || (rc = write_resolved_config(dir, cfg)) != MPS_OK)
 		goto done;
 	snprintf(path, sizeof path, "%s/diagnostics.csv", dir);
-	if ((rc = series_open(path, diagnostics_header, o->restart ? s->step : -1, &diag)) != MPS_OK)
+	if ((rc = series_open(path, diagnostics_header, o->restart ? s->counters.step : -1, &diag)) != MPS_OK)
 		goto done;
 	snprintf(path, sizeof path, "%s/forces.csv", dir);
 	if (cfg->body != MPS_BODY_NONE &&
-	    (rc = series_open(path, forces_header, o->restart ? s->step : -1, &forces)) != MPS_OK)
+	    (rc = series_open(path, forces_header, o->restart ? s->counters.step : -1, &forces)) != MPS_OK)
 		goto done;
-	const long snap_every = every(cfg->snapshot_interval, s->dt);
-	const long ckpt_every = every(cfg->checkpoint_interval, s->dt);
-	long stop = total_steps(cfg, s->dt);
-	if (o->max_steps >= 0 && s->step + o->max_steps < stop)
-		stop = s->step + o->max_steps;
+	const long snap_every = every(cfg->snapshot_interval, s->dom.dt);
+	const long ckpt_every = every(cfg->checkpoint_interval, s->dom.dt);
+	long stop = total_steps(cfg, s->dom.dt);
+	if (o->max_steps >= 0 && s->counters.step + o->max_steps < stop)
+		stop = s->counters.step + o->max_steps;
 	if (!o->restart && snap_every && (rc = snapshot(dir, s, &se)) != MPS_OK)
 		goto done;
-	if (o->restart && (rc = write_series(dir, &se, s->dt)) != MPS_OK)
+	if (o->restart && (rc = write_series(dir, &se, s->dom.dt)) != MPS_OK)
 		goto done;
 	const double t_insitu0 = wall_now();
 #ifdef MPSFLOW_HAVE_CATALYST
@@ -381,21 +384,21 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	sigaction(SIGTERM, &sa, NULL);
 	const int tty = isatty(STDERR_FILENO);
 	const double t0 = wall_now();
-	const long step0 = s->step;
+	const long step0 = s->counters.step;
 	double last_print = t0, ppe_sum = 0.0;
 	char ckpt[4096];
 	snprintf(ckpt, sizeof ckpt, "%s/checkpoint.bin", dir);
 	int insitu_stop = 0; /* a pipeline failed with catalyst.on_error = stop */
 #ifdef MPSFLOW_HAVE_CATALYST
-	if (cat && !o->restart && (rc = insitu_step(cat, s, err)) != MPS_OK)
+	if (cat && !o->restart && (rc = insitu_step(cat, s, &rep, err)) != MPS_OK)
 		insitu_stop = rc == MPS_ERR_INPUT;
 #endif
-	while (rc == MPS_OK && s->step < stop) {
-		rc = sim_step(s);
+	while (rc == MPS_OK && s->counters.step < stop) {
+		rc = sim_step(s, &rep);
 		if (rc != MPS_OK) {
-			fprintf(err, "mpsflow: %s\n", s->fail_message);
+			fprintf(err, "mpsflow: %s\n", rep.last);
 			snprintf(path, sizeof path, "%s/fail_step_%08ld.hdf", dir, s->fail_step);
-			if (io_write_snapshot(path, s->p, (double)s->fail_step * s->dt, s->fail_step) ==
+			if (io_write_snapshot(path, s->p, (double)s->fail_step * s->dom.dt, s->fail_step) ==
 			    MPS_OK)
 				fprintf(err, "mpsflow: state at failure written to %s; earlier "
 					     "snapshots and checkpoints are kept\n", path);
@@ -405,16 +408,16 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 		means_sample(means, s);
 		diagnostics_row(diag, s);
 		if (forces)
-			forces_row(forces, s->step, sim_time(s), &s->force);
-		if (snap_every && s->step % snap_every == 0 && (rc = snapshot(dir, s, &se)) != MPS_OK)
+			forces_row(forces, s->counters.step, sim_time(s), &s->force);
+		if (snap_every && s->counters.step % snap_every == 0 && (rc = snapshot(dir, s, &se)) != MPS_OK)
 			break;
 #ifdef MPSFLOW_HAVE_CATALYST
-		if (cat && (rc = insitu_step(cat, s, err)) != MPS_OK) {
+		if (cat && (rc = insitu_step(cat, s, &rep, err)) != MPS_OK) {
 			insitu_stop = rc == MPS_ERR_INPUT;
 			break;
 		}
 #endif
-		if (ckpt_every && s->step % ckpt_every == 0) {
+		if (ckpt_every && s->counters.step % ckpt_every == 0) {
 			fflush(diag);
 			if (forces)
 				fflush(forces);
@@ -432,10 +435,10 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 				fflush(forces);
 			if ((rc = save_state(ckpt, dir, s, &se, means, mstate)) == MPS_OK) {
 				fprintf(err, "\nmpsflow: signal %d: checkpoint written to %s at step %ld\n",
-					(int)stop_signal, ckpt, s->step);
-				snprintf(s->fail_message, sizeof s->fail_message,
-					 "stopped by signal %d at step %ld", (int)stop_signal, s->step);
-				rc = MPS_ERR_INTERRUPTED;
+					(int)stop_signal, ckpt, s->counters.step);
+				rc = report_fail(&rep, MPS_ERR_INTERRUPTED,
+						 "stopped by signal %d at step %ld", (int)stop_signal,
+						 s->counters.step);
 			}
 			break;
 		}
@@ -448,7 +451,7 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	} else if (insitu_stop) { /* a stopped pipeline loses no solver output */
 		fflush(diag);
 		if (save_state(ckpt, dir, s, &se, means, mstate) == MPS_OK)
-			fprintf(err, "mpsflow: checkpoint written to %s at step %ld\n", ckpt, s->step);
+			fprintf(err, "mpsflow: checkpoint written to %s at step %ld\n", ckpt, s->counters.step);
 	}
 	if (!o->quiet)
 		progress(s, stop, t0, step0, tty, 1);
@@ -457,7 +460,7 @@ enum mps_status run_case(const struct config *cfg, const struct run_options *o, 
 	if (cat)
 		catalyst_finalize(cat);
 #endif
-	summarise(dir, s, o, rc, wall_now() - t0, s->step - step0, ppe_sum);
+	summarise(dir, s, o, rc, rep.last, wall_now() - t0, s->counters.step - step0, ppe_sum);
 #ifdef MPSFLOW_HAVE_CATALYST
 	if (cat)
 		insitu_summary(dir, cat, cfg, wall_now() - t_insitu0);
@@ -491,10 +494,11 @@ done:
 enum mps_status run_check(const struct config *cfg, FILE *out, FILE *err)
 {
 	struct sim *s = NULL;
-	enum mps_status rc = sim_create(cfg, &s, err);
+	struct report rep = report_to(err);
+	enum mps_status rc = sim_create(cfg, &s, &rep);
 	if (rc != MPS_OK)
 		return rc;
-	const struct geometry *g = &s->geo;
+	const struct geometry *g = &s->dom.geo;
 	const double du = cfg->d / cfg->u, dx = g->dx;
 	fprintf(out, "; resolved configuration\n");
 	config_write(cfg, out);
@@ -519,15 +523,15 @@ enum mps_status run_check(const struct config *cfg, FILE *out, FILE *err)
 	fprintf(out, "\n; particles\n;   fluid %zu, wall W1 %zu, dummy WD %zu, ghost pool %zu, "
 		     "capacity %zu\n", g->n_fluid0, g->n_wall1, g->n_dummy, g->n_pool, s->p->capacity);
 	fprintf(out, ";   n0 = %.6f (re_n), %.6f (re_g), %.6f (re_l); lambda_l = %.6f dx^2\n",
-		s->n0_n, s->n0_g, s->n0_l, s->lambda_l / (dx * dx));
+		s->dom.n0_n, s->dom.n0_g, s->dom.n0_l, s->dom.lambda_l / (dx * dx));
 	fprintf(out, ";   memory estimate %.1f MB\n", (double)sim_memory_bytes(s) / 1e6);
-	long steps = total_steps(cfg, s->dt);
+	long steps = total_steps(cfg, s->dom.dt);
 	fprintf(out, "\n; time\n;   dt from CFL %.6g s, viscous limit %.6g s, %s dt = %.9g s = "
 		     "%.6g D/U\n",
-		s->dt_cfl, s->dt_visc, cfg->dt > 0.0 ? "set" : "chosen", s->dt, s->dt / du);
+		s->dom.dt_cfl, s->dom.dt_visc, cfg->dt > 0.0 ? "set" : "chosen", s->dom.dt, s->dom.dt / du);
 	fprintf(out, ";   t_end = %.9g s = %.4g D/U: %ld steps; Re = %.6g\n", cfg->t_end,
 		cfg->t_end / du, steps, config_re(cfg));
-	long se = every(cfg->snapshot_interval, s->dt), ce = every(cfg->checkpoint_interval, s->dt);
+	long se = every(cfg->snapshot_interval, s->dom.dt), ce = every(cfg->checkpoint_interval, s->dom.dt);
 	size_t active = s->p->capacity - g->n_pool;
 	double snap_bytes = (double)active * 91.0 + 4096.0;
 	long nsnap = se ? steps / se + 1 : 0;
@@ -540,7 +544,7 @@ enum mps_status run_check(const struct config *cfg, FILE *out, FILE *err)
 		(double)steps * 230.0 / 1e6);
 	for (int k = 0; k < cfg->n_pipelines; k++) {
 		const struct config_pipeline *pl = &cfg->pipelines[k];
-		long pe = every(pl->interval, s->dt);
+		long pe = every(pl->interval, s->dom.dt);
 		fprintf(out, ";   in-situ pipeline '%s' every %ld steps (%ld calls): %s\n", pl->name,
 			pe, steps / pe + 1, pl->script_path);
 	}

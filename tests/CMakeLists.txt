@@ -74,3 +74,9 @@ endif()
 add_test(NAME reference_runs
          COMMAND bash -c "bash ${CMAKE_CURRENT_SOURCE_DIR}/reference/runs.sh $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/reference | diff ${CMAKE_CURRENT_SOURCE_DIR}/reference/hashes.sha256 -")
 set_tests_properties(reference_runs PROPERTIES LABELS integration TIMEOUT 1200)
+
+# The layering: the neighbour-list primitives only inside the pair loop's module
+# (physics/neighbours.[ch]), and no include against the layer order
+# (main -> run/bench/remap -> analysis -> io -> physics -> case -> base).
+add_test(NAME check_layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(check_layers PROPERTIES LABELS unit)

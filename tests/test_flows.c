@@ -31,22 +31,23 @@ static void poiseuille(void)
 	struct config c;
 	test_config(&c, sets);
 	struct sim *s = NULL;
-	CHECK(sim_create(&c, &s, stderr) == MPS_OK, "poiseuille sim_create");
+	struct report rep = report_to(stderr);
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "poiseuille sim_create");
 	if (!s)
 		return;
-	long steps = (long)ceil(c.t_end / s->dt);
+	long steps = (long)ceil(c.t_end / s->dom.dt);
 	enum mps_status rc = MPS_OK;
 	for (long k = 0; k < steps && rc == MPS_OK; k++)
-		rc = sim_step(s);
-	CHECK(rc == MPS_OK, "poiseuille step: %s", s->fail_message);
-	const double H = s->geo.y_wall_hi - s->geo.y_wall_lo, dx = s->geo.dx;
+		rc = sim_step(s, &rep);
+	CHECK(rc == MPS_OK, "poiseuille step: %s", rep.last);
+	const double H = s->dom.geo.y_wall_hi - s->dom.geo.y_wall_lo, dx = s->dom.geo.dx;
 	const double umax = c.body_force_x * H * H / (8.0 * c.nu);
-	size_t nrow = s->geo.n_col;
+	size_t nrow = s->dom.geo.n_col;
 	double *su = calloc(nrow, sizeof *su), *cnt = calloc(nrow, sizeof *cnt);
 	for (size_t i = 0; i < s->p->count; i++) {
 		if (s->p->type[i] != MPS_FLUID)
 			continue;
-		long r = lround((s->p->y[i] - s->geo.y_wall_lo) / dx) - 1;
+		long r = lround((s->p->y[i] - s->dom.geo.y_wall_lo) / dx) - 1;
 		if (r >= 0 && (size_t)r < nrow)
 			su[r] += s->p->u[i], cnt[r] += 1;
 	}
@@ -58,7 +59,7 @@ static void poiseuille(void)
 		worst = fmax(worst, e);
 	}
 	printf("poiseuille: %ld steps, dt = %.4g s, max |<u>_row - u_exact| / u_max = %.3f %%\n",
-	       steps, s->dt, 100.0 * worst);
+	       steps, s->dom.dt, 100.0 * worst);
 	CHECK(worst < 0.02, "poiseuille profile error %.3g %% of u_max", 100.0 * worst);
 	free(su), free(cnt);
 	sim_destroy(&s);
@@ -84,20 +85,21 @@ static void taylor_green(void)
 	struct config c;
 	test_config(&c, sets);
 	struct sim *s = NULL;
-	CHECK(sim_create(&c, &s, stderr) == MPS_OK, "taylor-green sim_create");
+	struct report rep = report_to(stderr);
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "taylor-green sim_create");
 	if (!s)
 		return;
 	const double k = 6.283185307179586 / c.length, rate = 4.0 * c.nu * k * k;
-	long steps = (long)ceil(c.t_end / s->dt);
+	long steps = (long)ceil(c.t_end / s->dom.dt);
 	double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
 	enum mps_status rc = MPS_OK;
 	for (long q = 0; q <= steps && rc == MPS_OK; q++) {
 		double t = sim_time(s), y = log(kinetic_energy(s));
 		sx += t, sy += y, sxx += t * t, sxy += t * y, n += 1;
 		if (q < steps)
-			rc = sim_step(s);
+			rc = sim_step(s, &rep);
 	}
-	CHECK(rc == MPS_OK, "taylor-green step: %s", s->fail_message);
+	CHECK(rc == MPS_OK, "taylor-green step: %s", rep.last);
 	double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
 	double err = fabs(-slope - rate) / rate;
 	printf("taylor-green: %ld steps to t = %.3g s (KE e-folding time %.3g s): decay rate "

@@ -34,7 +34,8 @@ static void check_resolution(const char *d_over_dx, int half_out)
 	struct config c;
 	test_config(&c, sets);
 	struct sim *s = NULL;
-	CHECK(sim_create(&c, &s, stderr) == MPS_OK, "sim_create");
+	struct report rep = report_to(stderr);
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "sim_create");
 	if (!s)
 		return;
 	struct particles *p = s->p;
@@ -54,7 +55,7 @@ static void check_resolution(const char *d_over_dx, int half_out)
 		if (p->type[i] == MPS_FLUID)
 			near = fmin(near, cheb), p->u[i] = c.u, p->v[i] = 0.0;
 	}
-	boundary_wall_velocities(s);
+	boundary_wall_velocities(&s->dom, s->p, s->nb, s->work.wall_u, s->work.wall_v);
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->wall[i] != MPS_WALL_BODY)
 			continue;
@@ -64,7 +65,7 @@ static void check_resolution(const char *d_over_dx, int half_out)
 		double want_u = p->depth[i] > 0.0 ? -c.u : 0.0;
 		if (p->type[i] == MPS_WALL1)
 			CHECK((p->depth[i] > 0.0) == half_out, "%s: W1 depth %g", mode, p->depth[i]);
-		worst_u = fmax(worst_u, fabs(s->uw[i] - want_u) + fabs(s->vw[i]));
+		worst_u = fmax(worst_u, fabs(s->work.wall_u[i] - want_u) + fabs(s->work.wall_v[i]));
 	}
 	CHECK(fabs(near - (face + dx - gap)) < 1e-12 * D, "D/dx %s %s: nearest fluid %.15g from the "
 	      "centre, want %.15g", d_over_dx, mode, near, face + dx - gap);
@@ -81,9 +82,9 @@ static void check_resolution(const char *d_over_dx, int half_out)
 	for (int linear = 0; linear < 2; linear++) {
 		for (size_t i = 0; i < p->count; i++) {
 			p->p[i] = a + (linear ? b * p->x[i] + cc * p->y[i] : 0.0);
-			s->fvx[i] = s->fvy[i] = 0.0;
+			s->work.visc_body_x[i] = s->work.visc_body_y[i] = 0.0;
 		}
-		forces_compute(s, &f);
+		forces_compute(&s->dom, p, s->work.visc_body_x, s->work.visc_body_y, &f);
 		double fx = linear ? -b * area : 0.0, fy = linear ? -cc * area : 0.0;
 		double scale = fabs(a) * D + fabs(b) * D * D + fabs(cc) * D * D;
 		CHECK(fabs(f.fx_p - fx) < 1e-13 * scale && fabs(f.fy_p - fy) < 1e-13 * scale,

@@ -89,7 +89,8 @@ static struct sim *make_sim(const char *const *sets)
 	struct config c;
 	test_config(&c, sets);
 	struct sim *s = NULL;
-	if (sim_create(&c, &s, stderr) != MPS_OK) {
+	struct report rep = report_to(stderr);
+	if (sim_create(&c, &s, &rep) != MPS_OK) {
 		fprintf(stderr, "sim_create failed\n");
 		exit(1);
 	}
@@ -102,12 +103,12 @@ static struct sim *make_sim(const char *const *sets)
  * yc - 10 dx): well inside the period, so no neighbourhood wraps. */
 static struct means *lattice_means(struct sim *s, double ox, double oy)
 {
-	const double dx = config_dx(&s->cfg);
-	s->cfg.means_dx = dx;
-	s->cfg.means_x_min = s->cfg.centre_x - 10 * dx + ox * dx;
-	s->cfg.means_x_max = s->cfg.means_x_min + 20 * dx;
-	s->cfg.means_y_min = s->cfg.centre_y - 10 * dx + oy * dx;
-	s->cfg.means_y_max = s->cfg.means_y_min + 20 * dx;
+	const double dx = config_dx(&s->dom.cfg);
+	s->dom.cfg.means_dx = dx;
+	s->dom.cfg.means_x_min = s->dom.cfg.centre_x - 10 * dx + ox * dx;
+	s->dom.cfg.means_x_max = s->dom.cfg.means_x_min + 20 * dx;
+	s->dom.cfg.means_y_min = s->dom.cfg.centre_y - 10 * dx + oy * dx;
+	s->dom.cfg.means_y_max = s->dom.cfg.means_y_min + 20 * dx;
 	struct means *m = NULL;
 	enum mps_status st = means_create(s, &m);
 	CHECK(st == MPS_OK && m, "means_create on the lattice: status %d", (int)st);
@@ -127,8 +128,8 @@ static void test_lattice(void)
 		NULL};
 	struct sim *s = make_sim(sets);
 	struct particles *p = s->p;
-	const double dx = config_dx(&s->cfg), U = s->cfg.u, xc = s->cfg.centre_x,
-		     yc = s->cfg.centre_y;
+	const double dx = config_dx(&s->dom.cfg), U = s->dom.cfg.u, xc = s->dom.cfg.centre_x,
+		     yc = s->dom.cfg.centre_y;
 
 	/* constant pressure, uniform velocity (flow.initial = uniform) */
 	const double p0 = 123.456;
@@ -191,36 +192,36 @@ static void test_lattice(void)
 	/* sampling rules: every N steps, from means.start, once per step */
 	m = lattice_means(s, 0.0, 0.0);
 	int64_t n = -1;
-	s->cfg.means_every = 2;
-	s->step = 3;
+	s->dom.cfg.means_every = 2;
+	s->counters.step = 3;
 	means_sample(m, s);
 	means_window(m, NULL, NULL, &n, NULL);
 	CHECK(n == 0, "no sample at step 3 with every = 2 (%lld)", (long long)n);
-	s->step = 4;
+	s->counters.step = 4;
 	means_sample(m, s);
 	means_sample(m, s);
 	means_window(m, NULL, NULL, &n, NULL);
 	CHECK(n == 1 && means_samples_at(m, 3, 3) == 1, "one sample at step 4, called twice (%lld)",
 	      (long long)n);
-	s->cfg.means_start = 100 * s->dt;
-	s->step = 98;
+	s->dom.cfg.means_start = 100 * s->dom.dt;
+	s->counters.step = 98;
 	means_sample(m, s);
 	means_window(m, NULL, NULL, &n, NULL);
 	CHECK(n == 1, "no sample before means.start (%lld)", (long long)n);
-	s->step = 100;
+	s->counters.step = 100;
 	means_sample(m, s);
 	double t0, t1;
 	means_window(m, &t0, &t1, &n, NULL);
-	CHECK(n == 2 && same_bits(t0, 4 * s->dt) && same_bits(t1, 100 * s->dt),
+	CHECK(n == 2 && same_bits(t0, 4 * s->dom.dt) && same_bits(t1, 100 * s->dom.dt),
 	      "sample at t = means.start: %lld samples, window %.17g .. %.17g s", (long long)n, t0,
 	      t1);
 	means_destroy(&m);
 
 	/* bad grids and radii are input errors */
-	s->cfg.means_x_max = s->cfg.means_x_min - dx;
+	s->dom.cfg.means_x_max = s->dom.cfg.means_x_min - dx;
 	CHECK(means_create(s, &m) == MPS_ERR_INPUT && !m, "x_max < x_min is MPS_ERR_INPUT");
-	s->cfg.means_x_max = s->cfg.means_x_min + dx;
-	s->cfg.means_radius_over_dx = 3.5; /* re_max = 3.1 dx */
+	s->dom.cfg.means_x_max = s->dom.cfg.means_x_min + dx;
+	s->dom.cfg.means_radius_over_dx = 3.5; /* re_max = 3.1 dx */
 	CHECK(means_create(s, &m) == MPS_ERR_INPUT && !m, "radius beyond re_max is MPS_ERR_INPUT");
 	sim_destroy(&s);
 }
@@ -371,6 +372,7 @@ static void test_channel(const char *keep)
 		"flow.ramp_time=0",      "means.start=0",         "means.every=2",
 		"means.y_min=-0.05",     "means.y_max=0.65",      NULL};
 	struct sim *s = make_sim(sets);
+	struct report rep = report_to(stderr);
 	struct means *m = NULL;
 	CHECK(means_create(s, &m) == MPS_OK, "means_create (channel)");
 	if (!m)
@@ -380,14 +382,14 @@ static void test_channel(const char *keep)
 	means_sample(m, s);
 	const int steps = 60;
 	for (int k = 0; k < steps; k++) {
-		enum mps_status st = sim_step(s);
+		enum mps_status st = sim_step(s, &rep);
 		if (st != MPS_OK) {
-			CHECK(false, "sim_step %d: %s", k + 1, s->fail_message);
+			CHECK(false, "sim_step %d: %s", k + 1, rep.last);
 			break;
 		}
 		means_sample(m, s);
 	}
-	const double U = s->cfg.u, D = s->cfg.d, dx = config_dx(&s->cfg);
+	const double U = s->dom.cfg.u, D = s->dom.cfg.d, dx = config_dx(&s->dom.cfg);
 	size_t nx, ny;
 	double x0, y0, h;
 	means_grid_size(m, &nx, &ny, &x0, &y0, &h);
@@ -401,12 +403,12 @@ static void test_channel(const char *keep)
 		for (size_t i = 0; i < nx; i++) {
 			const double x = x0 + (double)i * h, y = y0 + (double)j * h;
 			const int64_t c = means_samples_at(m, i, j);
-			if (y < s->geo.y_wall_lo - 2 * dx || y > s->geo.y_wall_hi + 2 * dx) {
+			if (y < s->dom.geo.y_wall_lo - 2 * dx || y > s->dom.geo.y_wall_hi + 2 * dx) {
 				outside++;
 				outside_empty += c == 0 && isnan(means_u_at(m, i, j));
 				continue;
 			}
-			if (c == 0 || x < D - 1e-9 || x > s->cfg.length - D + 1e-9)
+			if (c == 0 || x < D - 1e-9 || x > s->dom.cfg.length - D + 1e-9)
 				continue;
 			checked++;
 			full += c == n_samples;
@@ -453,7 +455,7 @@ static void test_channel(const char *keep)
 	CHECK(same_file(ca, cb), "surface_pressure.csv identical after save/load");
 	CHECK(access(ta, F_OK) != 0, "no temporary file left");
 	for (int k = 0; k < 4; k++) {
-		if (sim_step(s) != MPS_OK)
+		if (sim_step(s, &rep) != MPS_OK)
 			break;
 		means_sample(m, s);
 		means_sample(m2, s);
@@ -523,7 +525,7 @@ static void test_surface(void)
 		NULL};
 	struct sim *s = make_sim(sets);
 	struct particles *p = s->p;
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const double D = c->d, dx = config_dx(c), xc = c->centre_x, yc = c->centre_y;
 	const size_t per = (size_t)lround(c->d_over_dx);
 	struct means *m = NULL;
@@ -587,7 +589,7 @@ static void test_surface(void)
 	CHECK(neighbours_build(s->nb, p, &worst) == MPS_OK, "rebuild the lists after the swap");
 	for (size_t i = 0; i < p->count; i++)
 		p->p[i] = 3000.0 + (double)p->id[i];
-	s->step = 1;
+	s->counters.step = 1;
 	means_sample(m, s);
 	size_t bad = 0;
 	for (size_t k = 0; k < ns; k++) {

@@ -125,27 +125,27 @@ static struct errors measure(const struct particles *p, const struct neighbours 
 	struct errors e = {0, 0, 0, 0, 0, 0};
 	const int m = margin_of(re_l0);
 
-	op_number_density(p, nb, re, all, out);
+	op_number_density(p, nb, OP_UNIFORM(re), all, out);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.n = fmax(e.n, fabs(out[k] - n0) / n0);
-	op_gradient(p, nb, re, n0, all, f, 0, 0, gx, gy);
+	op_gradient(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, f, 0, 0, gx, gy);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.grad = fmax(e.grad, hypot(gx[k] - fb, gy[k] - fc) / gnorm);
-	op_gradient(p, nb, re, n0, all, f, 1, 0, gx, gy);
+	op_gradient(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, f, 1, 0, gx, gy);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.grad_min = fmax(e.grad_min, hypot(gx[k] - fb, gy[k] - fc) / gnorm);
-	op_divergence(p, nb, re, n0, all, 0, u, v, out);
+	op_divergence(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, 0, u, v, out);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.div = fmax(e.div, fabs(out[k] - div_exact) / fabs(div_exact));
-	op_laplacian(p, nb, re, n0, lambda, all, q, out);
+	op_laplacian(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), OP_UNIFORM(lambda), all, q, out);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.lap = fmax(e.lap, fabs(out[k] - lap_exact) / lap_exact);
-	op_laplacian(p, nb, re, n0, lambda, all, f, out);
+	op_laplacian(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), OP_UNIFORM(lambda), all, f, out);
 	for (size_t k = 0; k < p->count; k++)
 		if (inside(k, m))
 			e.lap_lin = fmax(e.lap_lin, fabs(out[k]) * l0 / gnorm);
@@ -251,11 +251,11 @@ static void check_oracle(struct particles *p)
 	make_lattice(p, 0.1, 777);
 	struct neighbours *nb = make_neighbours(p);
 	fill_fields(p, f, u, v, q);
-	op_number_density(p, nb, re, all, n);
-	op_gradient(p, nb, re, n0, all, f, 0, 0, gx, gy);
-	op_gradient(p, nb, re, n0, all, f, 1, 0, gmx, gmy);
-	op_divergence(p, nb, re, n0, all, 0, u, v, div);
-	op_laplacian(p, nb, re, n0, lambda, all, q, lap);
+	op_number_density(p, nb, OP_UNIFORM(re), all, n);
+	op_gradient(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, f, 0, 0, gx, gy);
+	op_gradient(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, f, 1, 0, gmx, gmy);
+	op_divergence(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, 0, u, v, div);
+	op_laplacian(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), OP_UNIFORM(lambda), all, q, lap);
 	double e[5] = {0, 0, 0, 0, 0};
 	for (size_t i = 0; i < p->count; i++) {
 		double fhat = f[i];
@@ -312,8 +312,8 @@ static void check_masks(struct particles *p)
 	struct neighbours *nb = make_neighbours(p);
 	for (size_t k = 0; k < p->count; k++)
 		n_all[k] = n_fluid[k] = -1.0;
-	op_number_density(p, nb, re, (struct op_sel){MPS_MASK_ACTIVE, MPS_MASK_ACTIVE}, n_all);
-	op_number_density(p, nb, re, (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK(MPS_FLUID)},
+	op_number_density(p, nb, OP_UNIFORM(re), (struct op_sel){MPS_MASK_ACTIVE, MPS_MASK_ACTIVE}, n_all);
+	op_number_density(p, nb, OP_UNIFORM(re), (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK(MPS_FLUID)},
 			  n_fluid);
 	double worst = 0.0;
 	int untouched = 1, changed = 0;
@@ -360,8 +360,8 @@ static void check_corrected(struct particles *p)
 		make_lattice(p, amps[a], 4242);
 		struct neighbours *nb = make_neighbours(p);
 		fill_fields(p, f, u, v, q);
-		op_divergence(p, nb, re, n0, all, 1, u, v, div);
-		op_divergence(p, nb, re, n0, all, 0, u, v, plain);
+		op_divergence(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, 1, u, v, div);
+		op_divergence(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, 0, u, v, plain);
 		double e = 0.0, ep = 0.0, eedge = 0.0;
 		for (size_t i = 0; i < p->count; i++) {
 			int col = (int)(i % SIDE), row = (int)(i / SIDE);
@@ -386,9 +386,9 @@ static void check_corrected(struct particles *p)
 
 		/* the corrected gradient: exact for the linear f at every interior particle; the
 		 * corrective matrix on the minimum form against a brute-force M^-1 S */
-		op_gradient(p, nb, re, n0, all, f, 0, 1, gx, gy);
-		op_gradient(p, nb, re, n0, all, f, 0, 0, gpx, gpy);
-		op_gradient(p, nb, re, n0, all, f, 1, 1, gmx, gmy);
+		op_gradient(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, f, 0, 1, gx, gy);
+		op_gradient(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, f, 0, 0, gpx, gpy);
+		op_gradient(p, nb, OP_UNIFORM(re), OP_UNIFORM(n0), all, f, 1, 1, gmx, gmy);
 		const double gnorm = hypot(fb, fc);
 		double eg = 0.0, egp = 0.0, egm = 0.0;
 		for (size_t i = 0; i < p->count; i++) {

@@ -102,23 +102,24 @@ static void solver_agreement(void)
 	struct config c;
 	test_config(&c, sets);
 	struct sim *s = NULL;
-	CHECK(sim_create(&c, &s, stderr) == MPS_OK, "sim_create");
+	struct report rep = report_to(stderr);
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "sim_create");
 	if (!s)
 		return;
 	for (int k = 0; k < 3; k++)
-		CHECK(sim_step(s) == MPS_OK, "step %d: %s", k, s->fail_message);
+		CHECK(sim_step(s, &rep) == MPS_OK, "step %d: %s", k, rep.last);
 	const struct ppe_csr *a = ppe_system(s->ppe);
 	size_t n = a->n;
 	CHECK(n > 1000, "unknowns %zu", n);
 	matrix_checks(a);
 	double *ref = calloc(n, sizeof *ref), *x = calloc(n, sizeof *x);
 	struct ppe_stats st;
-	CHECK(ppe_resolve(s->ppe, MPS_PPE_CHOLMOD, ref, &st) == MPS_OK, "CHOLMOD solve");
+	CHECK(ppe_resolve(s->ppe, MPS_PPE_CHOLMOD, ref, &st, &rep) == MPS_OK, "CHOLMOD solve");
 	CHECK(st.residual < 1e-12, "CHOLMOD residual %.3g", st.residual);
 	enum mps_ppe_solver methods[] = {MPS_PPE_CG_JACOBI, MPS_PPE_CG_IC0};
 	for (int m = 0; m < 2; m++) {
 		memset(x, 0, n * sizeof *x);
-		CHECK(ppe_resolve(s->ppe, methods[m], x, &st) == MPS_OK, "CG solve");
+		CHECK(ppe_resolve(s->ppe, methods[m], x, &st, &rep) == MPS_OK, "CG solve");
 		double d = rel_diff(x, ref, n);
 		printf("method %d: %d iterations, residual %.2e, |x - x_cholmod|/|x_cholmod| = %.2e\n",
 		       m, st.iterations, st.residual, d);
@@ -137,12 +138,13 @@ static void static_lattice(const char *d_over_dx)
 	struct config c;
 	test_config(&c, sets);
 	struct sim *s = NULL;
-	CHECK(sim_create(&c, &s, stderr) == MPS_OK, "sim_create");
+	struct report rep = report_to(stderr);
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "sim_create");
 	if (!s)
 		return;
-	CHECK(sim_step(s) == MPS_OK, "static step: %s", s->fail_message);
-	double dx = s->geo.dx;
-	double scale = c.gamma_mix * c.rho * dx * dx / (4.0 * s->dt * s->dt);
+	CHECK(sim_step(s, &rep) == MPS_OK, "static step: %s", rep.last);
+	double dx = s->dom.geo.dx;
+	double scale = c.gamma_mix * c.rho * dx * dx / (4.0 * s->dom.dt * s->dom.dt);
 	double pmax = 0.0, umax = 0.0;
 	for (size_t i = 0; i < s->p->count; i++) {
 		if (s->p->type[i] == MPS_GHOST)
@@ -153,7 +155,7 @@ static void static_lattice(const char *d_over_dx)
 	printf("static lattice D/dx = %s: max |P| = %.3e Pa (PND scale %.3e Pa), max |u| = %.3e\n",
 	       d_over_dx, pmax, scale, umax);
 	CHECK(pmax <= 1e-10 * scale, "D/dx %s: max |P| = %.3g > 1e-10 x %.3g", d_over_dx, pmax, scale);
-	CHECK(umax <= 1e-12 * dx / s->dt, "D/dx %s: particles moved (max |u| %.3g)", d_over_dx, umax);
+	CHECK(umax <= 1e-12 * dx / s->dom.dt, "D/dx %s: particles moved (max |u| %.3g)", d_over_dx, umax);
 	sim_destroy(&s);
 }
 

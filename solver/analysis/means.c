@@ -229,7 +229,7 @@ static void layout_state(struct means *m)
 
 enum mps_status means_create(const struct sim *s, struct means **out)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const struct particles *p = s->p;
 	const double dx = config_dx(c), h = c->means_dx;
 	*out = NULL;
@@ -242,11 +242,11 @@ enum mps_status means_create(const struct sim *s, struct means **out)
 		return MPS_ERR_INPUT;
 	}
 	const double radius = c->means_radius_over_dx * dx;
-	if (radius > s->re_max * (1.0 + 1e-12)) {
+	if (radius > s->dom.re_max * (1.0 + 1e-12)) {
 		fprintf(stderr,
 			"%s: means: means.radius_over_dx = %.6g exceeds the neighbour lists' reach "
 			"%.6g (the largest of mps.re_n/re_g/re_l_over_dx) (allowed: <= %.6g)\n",
-			c->name, c->means_radius_over_dx, s->re_max / dx, s->re_max / dx);
+			c->name, c->means_radius_over_dx, s->dom.re_max / dx, s->dom.re_max / dx);
 		return MPS_ERR_INPUT;
 	}
 	const double fx = (c->means_x_max - c->means_x_min) / h;
@@ -311,7 +311,7 @@ enum mps_status means_create(const struct sim *s, struct means **out)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_WALL1 || p->wall[i] != MPS_WALL_BODY)
 			continue;
-		classify(p->x[i], p->y[i], c->centre_x, c->centre_y, 2.0 * s->geo.body_half, eps,
+		classify(p->x[i], p->y[i], c->centre_x, c->centre_y, 2.0 * s->dom.geo.body_half, eps,
 			 &keys[k].face, &keys[k].arc);
 		keys[k].id = p->id[i], keys[k].slot = i;
 		k++;
@@ -336,10 +336,10 @@ enum mps_status means_create(const struct sim *s, struct means **out)
 
 void means_sample(struct means *m, const struct sim *s)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const double t = sim_time(s);
-	if (c->means_every < 1 || s->step % c->means_every != 0 ||
-	    t < c->means_start - 1e-9 * s->dt || s->step == m->hdr->last_step)
+	if (c->means_every < 1 || s->counters.step % c->means_every != 0 ||
+	    t < c->means_start - 1e-9 * s->dom.dt || s->counters.step == m->hdr->last_step)
 		return;
 	const struct particles *p = s->p;
 	const struct neighbours *nb = s->nb;
@@ -372,7 +372,7 @@ void means_sample(struct means *m, const struct sim *s)
 				if (p->type[jj] != MPS_FLUID)
 					continue;
 				double ox, oy;
-				box_sep(&nb->box, p->x[jj] - x, p->y[jj] - y, &ox, &oy);
+				neighbours_separation(nb, p->x[jj] - x, p->y[jj] - y, &ox, &oy);
 				const double w = kernel_w(sqrt(ox * ox + oy * oy), re);
 				sw += w, su += w * p->u[jj], sv += w * p->v[jj], sp += w * p->p[jj];
 			}
@@ -402,7 +402,7 @@ void means_sample(struct means *m, const struct sim *s)
 		hd->t_first = t;
 	hd->t_last = t;
 	hd->n_samples++;
-	hd->last_step = s->step;
+	hd->last_step = s->counters.step;
 	hd->dropped += dropped;
 }
 
@@ -566,7 +566,7 @@ static bool append(char *text, size_t cap, size_t *len, const char *fmt, ...)
 
 static enum mps_status write_surface(const struct means *m, const struct sim *s, const char *path)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const size_t row = 256, head = 2048, cap = head + m->ns * row;
 	char *text = malloc(cap);
 	if (!text) {
@@ -587,7 +587,7 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 		"front-lower corner; a corner belongs to the face that begins there\n"
 		"id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n",
 		c->p_out, c->rho, c->u, m->hdr->t_first, m->hdr->t_last,
-		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d, s->geo.body_half)) {
+		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d, s->dom.geo.body_half)) {
 		free(text);
 		fprintf(stderr, "%s: header too long\n", path);
 		return MPS_ERR_SYSTEM;
@@ -614,7 +614,7 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 static enum mps_status write_centreline(const struct means *m, const struct sim *s,
 					const char *path)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const double fy = (c->centre_y - m->y0) / m->h;
 	if (m->ny < 2 || fy < 0.0 || fy > (double)(m->ny - 1))
 		return io_write_text_atomic(path, "# centre_y lies outside the probe grid\n",
@@ -675,7 +675,7 @@ enum mps_status means_write(const struct means *m, const struct sim *s, const ch
 		memcpy(path + len, "/surface_pressure.csv", sizeof "/surface_pressure.csv");
 		st = write_surface(m, s, path);
 	}
-	if (st == MPS_OK && s->cfg.body != MPS_BODY_NONE) {
+	if (st == MPS_OK && s->dom.cfg.body != MPS_BODY_NONE) {
 		memcpy(path + len, "/centreline.csv", sizeof "/centreline.csv");
 		st = write_centreline(m, s, path);
 	}

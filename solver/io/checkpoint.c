@@ -42,12 +42,12 @@ struct state {
 static void fingerprint_of(const struct sim *s, struct fingerprint *f)
 {
 	memset(f, 0, sizeof *f);
-	const struct config *c = &s->cfg;
-	f->d_over_dx = c->d_over_dx, f->dx = s->geo.dx, f->dt = s->dt;
-	f->re_n = s->re_n, f->re_g = s->re_g, f->re_l = s->re_l;
+	const struct config *c = &s->dom.cfg;
+	f->d_over_dx = c->d_over_dx, f->dx = s->dom.geo.dx, f->dt = s->dom.dt;
+	f->re_n = s->dom.re_n, f->re_g = s->dom.re_g, f->re_l = s->dom.re_l;
 	f->centre_x = c->centre_x, f->centre_y = c->centre_y;
 	f->length = c->length, f->height = c->height;
-	f->capacity = s->p->capacity, f->n_col = s->geo.n_col;
+	f->capacity = s->p->capacity, f->n_col = s->dom.geo.n_col;
 	f->x_boundary = (int32_t)c->x_boundary, f->y_boundary = (int32_t)c->y_boundary;
 	f->wall_layers = c->wall_layers;
 }
@@ -90,9 +90,10 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 	const struct particles *p = s->p;
 	struct fingerprint fp;
 	fingerprint_of(s, &fp);
-	struct state st = {s->step, s->next_id, s->escapes_total, s->collisions_total,
-			   s->refills_total, (int64_t)p->count, (int64_t)n_snap, s->piston_front,
-			   s->piston_s, s->ppe_bad_streak, 0};
+	const struct counters *ctr = &s->counters;
+	struct state st = {ctr->step, ctr->next_id, ctr->escapes_total, ctr->collisions_total,
+			   ctr->refills_total, (int64_t)p->count, (int64_t)n_snap, ctr->piston_front,
+			   ctr->piston_s, ctr->ppe_bad_streak, 0};
 	put(&w, MAGIC, sizeof MAGIC);
 	put(&w, &fp, sizeof fp);
 	put(&w, &st, sizeof st);
@@ -199,11 +200,12 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 		fprintf(err, "%s: truncated or damaged checkpoint (checksum)\n", path);
 		goto done;
 	}
-	s->step = st.step, s->next_id = st.next_id;
-	s->escapes_total = st.escapes_total, s->collisions_total = st.collisions_total;
-	s->refills_total = st.refills_total;
-	s->piston_front = st.piston_front, s->piston_s = st.piston_s;
-	s->ppe_bad_streak = st.ppe_bad_streak;
+	struct counters *ctr = &s->counters;
+	ctr->step = st.step, ctr->next_id = st.next_id;
+	ctr->escapes_total = st.escapes_total, ctr->collisions_total = st.collisions_total;
+	ctr->refills_total = st.refills_total;
+	ctr->piston_front = st.piston_front, ctr->piston_s = st.piston_s;
+	ctr->ppe_bad_streak = st.ppe_bad_streak;
 	*snap_steps = snaps, *n_snap = (size_t)st.n_snap;
 	snaps = NULL;
 	rc = MPS_OK;

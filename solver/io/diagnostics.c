@@ -68,7 +68,7 @@ void diagnostics_row(FILE *f, const struct sim *s)
 	fprintf(f,
 		"%ld,%.10g,%zu,%zu,%zu,%.6e,%.6e,%zu,%.6e,%.6g,%.9e,%.6e,%d,%.3e,%d,%zu,%zu,%zu,"
 		"%.3e,%.3e,%.3e,%.3e,%.3e,%.3e,%.3e,%.3e\n",
-		s->step, sim_time(s), d->n_fluid, d->n_ghost, d->n_unknowns, d->nd_dev_mean,
+		s->counters.step, sim_time(s), d->n_fluid, d->n_ghost, d->n_unknowns, d->nd_dev_mean,
 		d->nd_dev_max, d->low_density, d->div_max, d->cfl, d->u_mean, d->p_mean,
 		d->ppe_iterations,
 		d->ppe_residual, d->ppe_converged, d->collisions, d->escapes, d->refills,

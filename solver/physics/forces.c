@@ -3,23 +3,21 @@
 
 #include <math.h>
 
-#include "physics/sim.h"
-
 const char forces_header[] =
 	"step,time_s,cd,cl,cd_pressure,cd_viscous,cl_pressure,cl_viscous,fx_n_per_m,fy_n_per_m\n";
 
-void forces_compute(const struct sim *s, struct forces *f)
+void forces_compute(const struct domain *dom, const struct particles *p, const double *visc_x,
+		    const double *visc_y, struct forces *f)
 {
-	const struct particles *p = s->p;
-	const struct config *c = &s->cfg;
-	const double half = s->geo.body_half, dx = s->geo.dx, tol = 1e-6 * dx;
+	const struct config *c = &dom->cfg;
+	const double half = dom->geo.body_half, dx = dom->geo.dx, tol = 1e-6 * dx;
 	/* a corner's share of each face: dx/2 with the faces through the W1 centres; dx with
 	 * them dx/2 outside (each of a face's D/dx W1 particles then stands for dx of it) */
-	const double ds_corner = s->geo.body_gap > 0.0 ? dx : 0.5 * dx;
+	const double ds_corner = dom->geo.body_gap > 0.0 ? dx : 0.5 * dx;
 	double fxp = 0.0, fyp = 0.0, fxv = 0.0, fyv = 0.0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_FLUID) {
-			fxv -= s->fvx[i], fyv -= s->fvy[i];
+			fxv -= visc_x[i], fyv -= visc_y[i];
 			continue;
 		}
 		if (p->type[i] != MPS_WALL1 || p->wall[i] != MPS_WALL_BODY)

@@ -17,16 +17,18 @@
 #define MPS_FORCES_H
 
 #include <stdio.h>
-
-struct sim;
+#include "physics/domain.h"
+#include "physics/particles.h"
 
 struct forces {
 	double fx_p, fy_p, fx_v, fy_v; /* N/m: pressure and viscous parts */
 	double cd, cl, cd_p, cd_v, cl_p, cl_v;
 };
 
-/* From the state after a step (P at W1 from the last solve, s->fvx/fvy from its Step 1). */
-void forces_compute(const struct sim *s, struct forces *f);
+/* From the state after a step: P at W1 from the last solve, and visc_x, visc_y (m/s^2) the
+ * viscous accelerations the body imposed on each fluid particle in its Step 1. */
+void forces_compute(const struct domain *dom, const struct particles *p, const double *visc_x,
+		    const double *visc_y, struct forces *f);
 
 /* forces.csv: the header line (with its newline), and one row per step. */
 extern const char forces_header[];

@@ -1,4 +1,4 @@
-/* neighbours.h - cell grid and per-particle neighbour lists.
+/* neighbours.h - cell grid, per-particle neighbour lists and the pair loop over them.
  *
  * Step 0 of the design note: a bucket grid with cells no smaller than the cut-off, then for
  * every active (non-ghost) particle the list of active particles within the cut-off
@@ -13,7 +13,11 @@
  * The operators of the short radii (number density, gradient, divergence: re = 2.1 dx
  * against the Laplacian's 3.1 dx) then visit a third of the pairs; their sums see the same
  * non-zero terms in the same order as over the whole list, so they are unchanged to the
- * bit. */
+ * bit.
+ *
+ * Every pair sum of the solver walks the lists through one iterator, NEIGHBOURS_PAIRS
+ * (below): it yields each partner j within a radius with its separation and r^2, so the
+ * list layout, the split and the minimum image are known here only. */
 #ifndef MPS_NEIGHBOURS_H
 #define MPS_NEIGHBOURS_H
 
@@ -100,5 +104,55 @@ static inline uint32_t neighbours_span(const struct neighbours *nb, size_t i, do
 {
 	return radius <= nb->inner_radius ? nb->inner[i] : nb->count[i];
 }
+
+/* The separation (dx, dy) of two positions (second minus first, given as their coordinate
+ * differences) under the box's minimum-image rule: for sums around a point
+ * (neighbours_query) rather than along a particle's list. */
+static inline void neighbours_separation(const struct neighbours *nb, double dx, double dy,
+					 double *ox, double *oy)
+{
+	box_sep(&nb->box, dx, dy, ox, oy);
+}
+
+/* THE pair loop. One pair (i, j) of i's neighbour list: the walk's place (list, k, end)
+ * and, for the pair it stands on, j, the separation r_j - r_i (minimum image) and r2. */
+struct pair {
+	const uint32_t *list;
+	uint32_t k, end;   /* position in i's list, and how far the walk goes */
+	double re2;        /* m^2: the radius squared */
+	uint32_t j;        /* the neighbour */
+	double dx, dy, r2; /* m, m, m^2 */
+};
+
+static inline struct pair pairs_begin(const struct neighbours *nb, size_t i, double radius)
+{
+	struct pair q = {neighbours_of(nb, i), 0, neighbours_span(nb, i, radius), radius * radius,
+			 0, 0.0, 0.0, 0.0};
+	return q;
+}
+
+/* Fill q's separation and r2; whether the pair lies within the radius (r2 < re^2). */
+static inline int pairs_within(struct pair *q, const struct neighbours *nb,
+			       const struct particles *p, size_t i)
+{
+	box_sep(&nb->box, p->x[q->j] - p->x[i], p->y[q->j] - p->y[i], &q->dx, &q->dy);
+	q->r2 = q->dx * q->dx + q->dy * q->dy;
+	return q->r2 < q->re2;
+}
+
+/* NEIGHBOURS_PAIRS(q, nb, p, i, radius, keep) statement: runs the statement for every
+ * partner q.j of particle i with r2 < radius^2, in list order (so sums are the same for any
+ * thread count), with q.dx, q.dy, q.r2 set. `keep` is a condition on q.j tested before the
+ * separation is computed (a type mask, a PPE role); 1 keeps every partner. Only the part of
+ * the list the radius needs is walked (neighbours_split). `continue` in the statement goes
+ * to the next partner, `break` ends the walk. A term that also tests r against the radius
+ * after a square root (r >= re) keeps its own test: with the radius test on r2 first, the
+ * pairs it sees are exactly those it saw before (sqrt(fl(re * re)) == re in binary
+ * floating point, so r2 >= re^2 implies r >= re). */
+#define NEIGHBOURS_PAIRS(q, nb, p, i, radius, keep)                                              \
+	for (struct pair q = pairs_begin((nb), (i), (radius)); q.k < q.end; q.k++)               \
+		if (q.j = q.list[q.k], !(keep)) {                                                \
+		} else if (!pairs_within(&q, (nb), (p), (i))) {                                  \
+		} else
 
 #endif

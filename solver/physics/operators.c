@@ -1,4 +1,6 @@
-/* operators.c - MPS number density, gradient, divergence and Laplacian (see operators.h). */
+/* operators.c - MPS number density, gradient, divergence and Laplacian (see operators.h):
+ * each operator's loop over the particles it is evaluated at, the pair loop
+ * (NEIGHBOURS_PAIRS) inside, and its per-pair term as a pure function beside it. */
 #include "physics/operators.h"
 
 #include "physics/kernel.h"
@@ -7,60 +9,69 @@
 	_Pragma("omp parallel for schedule(static)") for (size_t i = 0; i < (p)->count; i++) \
 		if (MPS_MASK((p)->type[i]) & (s).at)
 
-void op_number_density(const struct particles *p, const struct neighbours *nb, double re,
-		       struct op_sel s, double *n)
+/* d/n0 with d = 2, at particle i: the uniform value computed once by the caller. */
+static inline double two_over_n0(struct op_scale n0, size_t i, double uniform)
+{
+	return n0.at ? 2.0 / n0.at[i] : uniform;
+}
+
+/* Number density: the pair's weight (kernel_w is zero from r = re on). */
+static inline double density_term(double r2, double re) { return kernel_w(sqrt(r2), re); }
+
+void op_number_density(const struct particles *p, const struct neighbours *nb,
+		       struct op_scale re_s, struct op_sel s, double *n)
 {
 	FOR_SELECTED(p, s)
 	{
-		const uint32_t *li = neighbours_of(nb, i);
+		const double re = op_scale_at(re_s, i);
 		double sum = 0.0;
-		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
-			uint32_t j = li[k];
-			if (!(MPS_MASK(p->type[j]) & s.over))
-				continue;
-			double dx, dy;
-			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-			sum += kernel_w(sqrt(dx * dx + dy * dy), re);
-		}
+		NEIGHBOURS_PAIRS(q, nb, p, i, re, MPS_MASK(p->type[q.j]) & s.over)
+			sum += density_term(q.r2, re);
 		n[i] = sum;
 	}
 }
 
-void op_divergence(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		   struct op_sel s, int corrected, const double *u, const double *v, double *div)
+/* The divergence's relative velocity u_ij of a pair: whole between fluid particles; with a
+ * wall particle only its component along that wall's normal (p->nx, p->ny), piston against
+ * side wall: the side wall's; a wall particle without a normal (body corners) counts all of
+ * it; corrected: body-wall pairs count whole (the body's velocities, the no-slip mirror and
+ * zero on the faces, extend the fluid's linearly). */
+static inline void divergence_relative(const struct particles *p, size_t i, uint32_t j,
+				       int corrected, double *uij, double *vij)
 {
-	const double c = 2.0 / n0;
+	if (p->type[i] == MPS_FLUID && p->type[j] == MPS_FLUID)
+		return;
+	size_t w = p->type[j] != MPS_FLUID ? j : i;
+	if (p->type[i] != MPS_FLUID && p->type[j] != MPS_FLUID && p->wall[i] == MPS_WALL_SIDE)
+		w = i;
+	int whole = corrected && p->wall[w] == MPS_WALL_BODY;
+	if (!whole && (p->nx[w] != 0.0 || p->ny[w] != 0.0)) {
+		double un = *uij * p->nx[w] + *vij * p->ny[w];
+		*uij = un * p->nx[w], *vij = un * p->ny[w];
+	}
+}
+
+/* The divergence's and gradient's pair weight W(r; re) / r^2. */
+static inline double over_r2_term(double r, double r2, double re) { return kernel_w(r, re) / r2; }
+
+void op_divergence(const struct particles *p, const struct neighbours *nb, struct op_scale re_s,
+		   struct op_scale n0, struct op_sel s, int corrected, const double *u,
+		   const double *v, double *div)
+{
+	const double c0 = 2.0 / n0.value;
 	FOR_SELECTED(p, s)
 	{
-		const uint32_t *li = neighbours_of(nb, i);
+		const double re = op_scale_at(re_s, i), c = two_over_n0(n0, i, c0);
 		/* S_ab = sum u_ij,a r_ij,b W / r^2, M_ab = sum r_ij,a r_ij,b W / r^2 */
 		double sxx = 0.0, sxy = 0.0, syx = 0.0, syy = 0.0, mxx = 0.0, mxy = 0.0, myy = 0.0;
-		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
-			uint32_t j = li[k];
-			if (!(MPS_MASK(p->type[j]) & s.over))
-				continue;
-			double dx, dy;
-			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-			double r2 = dx * dx + dy * dy;
-			double r = sqrt(r2);
+		NEIGHBOURS_PAIRS(q, nb, p, i, re, MPS_MASK(p->type[q.j]) & s.over)
+		{
+			const double dx = q.dx, dy = q.dy, r2 = q.r2, r = sqrt(r2);
 			if (r >= re || r2 <= 0.0)
 				continue;
-			double uij = u[j] - u[i], vij = v[j] - v[i];
-			if (p->type[i] != MPS_FLUID || p->type[j] != MPS_FLUID) {
-				/* the wall particle of the pair; piston against side wall: the side */
-				size_t w = p->type[j] != MPS_FLUID ? j : i;
-				if (p->type[i] != MPS_FLUID && p->type[j] != MPS_FLUID &&
-				    p->wall[i] == MPS_WALL_SIDE)
-					w = i;
-				/* corrected: the body's velocities (the no-slip mirror, zero on the
-				 * faces) extend the fluid's linearly, so the pair counts whole */
-				int whole = corrected && p->wall[w] == MPS_WALL_BODY;
-				if (!whole && (p->nx[w] != 0.0 || p->ny[w] != 0.0)) {
-					double un = uij * p->nx[w] + vij * p->ny[w];
-					uij = un * p->nx[w], vij = un * p->ny[w];
-				}
-			}
-			double w = kernel_w(r, re) / r2;
+			double uij = u[q.j] - u[i], vij = v[q.j] - v[i];
+			divergence_relative(p, i, q.j, corrected, &uij, &vij);
+			double w = over_r2_term(r, r2, re);
 			sxx += w * uij * dx, sxy += w * uij * dy;
 			syx += w * vij * dx, syy += w * vij * dy;
 			mxx += w * dx * dx, mxy += w * dx * dy, myy += w * dy * dy;
@@ -78,38 +89,29 @@ void op_divergence(const struct particles *p, const struct neighbours *nb, doubl
 	}
 }
 
-void op_gradient(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		 struct op_sel s, const double *f, int minimum, int corrected, double *gx,
-		 double *gy)
+void op_gradient(const struct particles *p, const struct neighbours *nb, struct op_scale re_s,
+		 struct op_scale n0, struct op_sel s, const double *f, int minimum, int corrected,
+		 double *gx, double *gy)
 {
-	const double c = 2.0 / n0;
+	const double c0 = 2.0 / n0.value;
 	FOR_SELECTED(p, s)
 	{
-		const uint32_t *li = neighbours_of(nb, i);
+		const double re = op_scale_at(re_s, i), c = two_over_n0(n0, i, c0);
 		double fhat = f[i];
 		if (minimum) {
-			for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
-				uint32_t j = li[k];
-				if (!(MPS_MASK(p->type[j]) & s.over))
-					continue;
-				double dx, dy;
-				box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-				if (dx * dx + dy * dy < re * re && f[j] < fhat)
-					fhat = f[j];
+			NEIGHBOURS_PAIRS(q, nb, p, i, re, MPS_MASK(p->type[q.j]) & s.over)
+			{
+				if (f[q.j] < fhat)
+					fhat = f[q.j];
 			}
 		}
 		double sx = 0.0, sy = 0.0, mxx = 0.0, mxy = 0.0, myy = 0.0;
-		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
-			uint32_t j = li[k];
-			if (!(MPS_MASK(p->type[j]) & s.over))
-				continue;
-			double dx, dy;
-			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-			double r2 = dx * dx + dy * dy;
-			double r = sqrt(r2);
+		NEIGHBOURS_PAIRS(q, nb, p, i, re, MPS_MASK(p->type[q.j]) & s.over)
+		{
+			const double dx = q.dx, dy = q.dy, r2 = q.r2, r = sqrt(r2);
 			if (r >= re || r2 <= 0.0)
 				continue;
-			double kw = kernel_w(r, re), w = (f[j] - fhat) / r2 * kw;
+			double kw = kernel_w(r, re), w = (f[q.j] - fhat) / r2 * kw;
 			sx += w * dx;
 			sy += w * dy;
 			if (corrected) {
@@ -132,22 +134,17 @@ void op_gradient(const struct particles *p, const struct neighbours *nb, double 
 	}
 }
 
-void op_laplacian(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		  double lambda, struct op_sel s, const double *f, double *lap)
+void op_laplacian(const struct particles *p, const struct neighbours *nb, struct op_scale re_s,
+		  struct op_scale n0, struct op_scale lambda, struct op_sel s, const double *f,
+		  double *lap)
 {
-	const double c = 4.0 / (lambda * n0);
+	const struct op_velocity field = {f, f, NULL, NULL, s.over, 0};
+	const double c0 = 4.0 / (lambda.value * n0.value);
 	FOR_SELECTED(p, s)
 	{
-		const uint32_t *li = neighbours_of(nb, i);
-		double sum = 0.0;
-		for (uint32_t k = 0, e = neighbours_span(nb, i, re); k < e; k++) {
-			uint32_t j = li[k];
-			if (!(MPS_MASK(p->type[j]) & s.over))
-				continue;
-			double dx, dy;
-			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-			sum += kernel_w(sqrt(dx * dx + dy * dy), re) * (f[j] - f[i]);
-		}
-		lap[i] = c * sum;
+		const double c = (lambda.at || n0.at)
+					 ? 4.0 / (op_scale_at(lambda, i) * op_scale_at(n0, i))
+					 : c0;
+		lap[i] = c * op_laplacian_sums(p, nb, i, op_scale_at(re_s, i), &field).u;
 	}
 }

@@ -2,7 +2,10 @@
  *
  * Each function writes only slot i of its outputs for the particles it covers, so loops
  * are thread-safe and deterministic. Sums run over the neighbour lists (non-ghost
- * particles) with r < re; d = 2 throughout.
+ * particles) with r < re, through the one pair loop (NEIGHBOURS_PAIRS); each operator's
+ * per-pair term is a small pure function beside its loop. The radius re and the
+ * normalisations n0, lambda are taken per particle (struct op_scale: one value for all, or
+ * one per particle), the value at the particle i the sum is evaluated at; d = 2 throughout.
  *   number density   n_i      = sum_j W(r_ij; re)                                (eq. 5)
  *   gradient         <grad f> = d/n0 sum_j (f_j - fhat_i) r_ij/|r_ij|^2 W      (eq. 6)
  *                    fhat_i = min(f_i, min_j f_j) for the minimum-pressure form, f_i otherwise
@@ -18,7 +21,10 @@
 #ifndef MPS_OPERATORS_H
 #define MPS_OPERATORS_H
 
+#include <math.h>
+#include <stddef.h>
 #include <stdint.h>
+#include "physics/kernel.h"
 #include "physics/neighbours.h"
 #include "physics/particles.h"
 
@@ -32,19 +38,105 @@ struct op_sel {
 	unsigned over;  /* type mask of j */
 };
 
-void op_number_density(const struct particles *p, const struct neighbours *nb, double re,
-		       struct op_sel s, double *n);
+/* A per-particle quantity (a radius in m, n0, lambda in m^2): `value` for every particle
+ * when `at` is NULL (the uniform fast path), else at[i]. */
+struct op_scale {
+	double value;
+	const double *at;
+};
+#define OP_UNIFORM(v) ((struct op_scale){(v), NULL})
+static inline double op_scale_at(struct op_scale s, size_t i) { return s.at ? s.at[i] : s.value; }
+
+void op_number_density(const struct particles *p, const struct neighbours *nb,
+		       struct op_scale re, struct op_sel s, double *n);
 /* corrected != 0: the corrective-matrix form tr(M_i^-1 S_i) (exact for linear fields on
  * any stencil that M_i can invert), and body-wall pairs count whole. */
-void op_divergence(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		   struct op_sel s, int corrected, const double *u, const double *v, double *div);
+void op_divergence(const struct particles *p, const struct neighbours *nb, struct op_scale re,
+		   struct op_scale n0, struct op_sel s, int corrected, const double *u,
+		   const double *v, double *div);
 /* minimum != 0: the minimum-pressure form, (f_j - fhat_i) with fhat_i the stencil's minimum;
  * corrected != 0: the corrective matrix M_i^-1 applied to the sum (design note 6.2), exact for
  * a linear f without the minimum (with it, M_i^-1 of the minimum form). */
-void op_gradient(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		 struct op_sel s, const double *f, int minimum, int corrected, double *gx,
-		 double *gy);
-void op_laplacian(const struct particles *p, const struct neighbours *nb, double re, double n0,
-		  double lambda, struct op_sel s, const double *f, double *lap);
+void op_gradient(const struct particles *p, const struct neighbours *nb, struct op_scale re,
+		 struct op_scale n0, struct op_sel s, const double *f, int minimum, int corrected,
+		 double *gx, double *gy);
+
+/* The Laplacian (eq. 8) of a velocity field, the one Laplacian of the solver: the scalar
+ * op_laplacian below and the explicit viscosity of the time step both sum through
+ * op_laplacian_sums. Which neighbours take part, and with which velocity:
+ *   wall_u == NULL: every j of the type mask `over`, with its own (u_j, v_j);
+ *   wall_u != NULL (the viscous rule, design note 4.3): fluid j with its own velocity,
+ *     body walls and (noslip_side) no-slip side walls with their wall velocity (wall_u,
+ *     wall_v: the no-slip mirror); slip walls and the piston take no part. */
+struct op_velocity {
+	const double *u, *v;           /* m/s at every particle */
+	const double *wall_u, *wall_v; /* m/s: wall velocities for the viscous rule, or NULL */
+	unsigned over;                 /* type mask of j when wall_u == NULL */
+	int noslip_side;               /* side walls no-slip (take part) under the viscous rule */
+};
+
+/* Un-normalised sums at i: sum_j W(r_ij; re) (u_j - u_i) and likewise for v, and the part
+ * of them from body-wall neighbours (the body's viscous reaction, forces.h). The caller
+ * multiplies by 2d/(lambda n0) (times nu for viscosity, as one factor). */
+struct op_lap_sums {
+	double u, v;           /* m/s */
+	double body_u, body_v; /* m/s */
+};
+
+/* The viscous rule (wall_u != NULL): the velocity neighbour j contributes to a sum of
+ * velocity differences at i (the viscous Laplacian, the shifting's velocity gradient);
+ * 0 = j takes no part. */
+static inline int op_viscous_partner(const struct particles *p, const struct op_velocity *f,
+				     uint32_t j, double *uj, double *vj)
+{
+	if (p->type[j] == MPS_FLUID) {
+		*uj = f->u[j], *vj = f->v[j];
+		return 1;
+	}
+	if ((p->wall[j] == MPS_WALL_SIDE && f->noslip_side) || p->wall[j] == MPS_WALL_BODY) {
+		*uj = f->wall_u[j], *vj = f->wall_v[j];
+		return 1;
+	}
+	return 0;
+}
+
+/* The velocity neighbour j contributes to a Laplacian sum at i: 0 = j takes no part. */
+static inline int op_lap_partner(const struct particles *p, const struct op_velocity *f,
+				 uint32_t j, double *uj, double *vj)
+{
+	if (!f->wall_u) {
+		if (!(MPS_MASK(p->type[j]) & f->over))
+			return 0;
+		*uj = f->u[j], *vj = f->v[j];
+		return 1;
+	}
+	return op_viscous_partner(p, f, j, uj, vj);
+}
+
+/* The Laplacian's per-pair weight W(r; re) (the difference f_j - f_i multiplies it). */
+static inline double op_lap_term(double r2, double re) { return kernel_w(sqrt(r2), re); }
+
+static inline struct op_lap_sums op_laplacian_sums(const struct particles *p,
+						   const struct neighbours *nb, size_t i,
+						   double re, const struct op_velocity *f)
+{
+	struct op_lap_sums s = {0.0, 0.0, 0.0, 0.0};
+	const double ui = f->u[i], vi = f->v[i];
+	double uj = 0.0, vj = 0.0;
+	NEIGHBOURS_PAIRS(q, nb, p, i, re, op_lap_partner(p, f, q.j, &uj, &vj))
+	{
+		double w = op_lap_term(q.r2, re);
+		s.u += w * (uj - ui);
+		s.v += w * (vj - vi);
+		if (p->wall[q.j] == MPS_WALL_BODY)
+			s.body_u += w * (uj - ui), s.body_v += w * (vj - vi);
+	}
+	return s;
+}
+
+/* <lap f>_i = 2d/(lambda n0) sum_j W (f_j - f_i) of a scalar f over the selection. */
+void op_laplacian(const struct particles *p, const struct neighbours *nb, struct op_scale re,
+		  struct op_scale n0, struct op_scale lambda, struct op_sel s, const double *f,
+		  double *lap);
 
 #endif

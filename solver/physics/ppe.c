@@ -8,8 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <suitesparse/cholmod.h>
-#include <time.h>
 
+#include "base/clock.h"
 #include "physics/amg.h"
 #include "physics/csr.h"
 #include "physics/kernel.h"
@@ -44,13 +44,6 @@ struct ppe {
 	long direct_solves, symbolic_reused;
 	double analyze_s, factorize_s;
 };
-
-static double now_s(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 enum mps_status ppe_create(size_t capacity, size_t max_per, enum mps_ppe_solver solver,
 			   double tol, int max_iter, struct ppe **out)
@@ -196,6 +189,12 @@ static void merge_runs(const uint32_t *col, const double *val, uint32_t mid, uin
 		oc[o] = col[b], ov[o++] = val[b];
 }
 
+/* The matrix entry a_ij = coef W(r_ij; re_l) of a pair. */
+static inline double matrix_term(double r2, double re_l, double coef)
+{
+	return coef * kernel_w(sqrt(r2), re_l);
+}
+
 static void assemble(struct ppe *s, const struct particles *p, const struct neighbours *nb,
 		     double re_l, double coef, const uint8_t *role, const double *source,
 		     double p_out, double eps_rel)
@@ -211,21 +210,13 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 		}
 	}
 	a->n = n;
-	const double re2 = re_l * re_l;
 	a->row_start[0] = 0;
 #pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++) {
 		size_t i = a->particle[r];
-		const uint32_t *li = neighbours_of(nb, i);
 		uint32_t c = 1;
-		for (uint32_t k = 0, e = neighbours_span(nb, i, re_l); k < e; k++) {
-			uint32_t j = li[k];
-			if (role[j] != PPE_UNKNOWN)
-				continue;
-			double dx, dy;
-			box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-			c += dx * dx + dy * dy < re2;
-		}
+		NEIGHBOURS_PAIRS(q, nb, p, i, re_l, role[q.j] == PPE_UNKNOWN)
+			c++;
 		a->row_start[r + 1] = c;
 	}
 	for (size_t r = 0; r < n; r++)
@@ -244,35 +235,27 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 #pragma omp for schedule(static)
 		for (size_t r = 0; r < n; r++) {
 			size_t i = a->particle[r];
-			const uint32_t *li = neighbours_of(nb, i);
 			/* row r in list order: the diagonal, then the inner part's unknowns (up to
 			 * m_in), then the outer part's; each run is nearly ascending (the lists are
 			 * in cell order, and so are the particles after a reorder) */
-			const uint32_t e = neighbours_span(nb, i, re_l), k_in = nb->inner[i];
-			uint32_t m = 1, m_in = 1;
+			const uint32_t k_in = nb->inner[i];
+			uint32_t m = 1, m_in = 0; /* 0: no entry of the outer part yet */
 			double diag = 0.0, rhs = source[i];
-			for (uint32_t k = 0; k < e; k++) {
-				uint32_t j = li[k];
-				if (k == k_in)
+			NEIGHBOURS_PAIRS(q, nb, p, i, re_l, role[q.j] != PPE_NONE)
+			{
+				if (q.k >= k_in && !m_in)
 					m_in = m;
-				if (role[j] == PPE_NONE)
-					continue;
-				double dx, dy;
-				box_sep(&nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &dx, &dy);
-				double r2 = dx * dx + dy * dy;
-				if (r2 >= re2)
-					continue;
-				double aij = coef * kernel_w(sqrt(r2), re_l);
+				double aij = matrix_term(q.r2, re_l, coef);
 				diag += aij;
-				if (role[j] == PPE_UNKNOWN) {
-					rc[m] = s->row_of[j];
+				if (role[q.j] == PPE_UNKNOWN) {
+					rc[m] = s->row_of[q.j];
 					rv[m++] = -aij;
 				} else {
 					rhs += aij * p_out;
 					dirichlet = 1;
 				}
 			}
-			if (k_in >= e) /* the loop did not reach an outer part */
+			if (!m_in) /* the walk did not reach an outer part */
 				m_in = m;
 			if (eps_rel > 0.0) {
 				diag *= 1.0 + eps_rel;
@@ -430,7 +413,7 @@ static void cg(struct ppe *s, enum mps_ppe_solver m, double *x, struct ppe_stats
 	st->converged = st->residual <= 10.0 * s->tol;
 }
 
-static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
+static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st, struct report *rep)
 {
 	const struct ppe_csr *a = &s->a;
 	size_t n = a->n;
@@ -451,7 +434,9 @@ static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
 	if (!m || !b) {
 		cholmod_free_sparse(&m, &s->cm);
 		cholmod_free_dense(&b, &s->cm);
-		return MPS_ERR_SYSTEM;
+		return report_fail(rep, MPS_ERR_SYSTEM,
+				   "the direct pressure solve failed (out of memory for the matrix "
+				   "of %zu unknowns)", n);
 	}
 	int *mp = m->p, *mi = m->i;
 	double *mx = m->x, *bx = b->x;
@@ -473,7 +458,7 @@ static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
 	int same = old && old->nrow == n && ((int *)old->p)[n] == (int)e &&
 		   memcmp(old->p, mp, (n + 1) * sizeof(int)) == 0 &&
 		   memcmp(old->i, mi, e * sizeof(int)) == 0;
-	double t0 = now_s();
+	double t0 = clock_seconds();
 	if (!same) {
 		cholmod_free_factor(&s->factor, &s->cm);
 		cholmod_free_sparse(&s->pattern, &s->cm);
@@ -482,13 +467,15 @@ static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
 	}
 	s->symbolic_reused += same;
 	s->direct_solves++;
-	double t1 = now_s();
+	double t1 = clock_seconds();
 	int ok = s->factor && s->pattern && cholmod_factorize(m, s->factor, &s->cm) &&
 		 s->cm.status == CHOLMOD_OK;
-	s->analyze_s += t1 - t0, s->factorize_s += now_s() - t1;
+	s->analyze_s += t1 - t0, s->factorize_s += clock_seconds() - t1;
+	const int status = s->cm.status; /* of the analysis or factorisation that failed */
 	cholmod_dense *sol = ok ? cholmod_solve(CHOLMOD_A, s->factor, b, &s->cm) : NULL;
 	if (sol)
 		memcpy(x, sol->x, n * sizeof(double));
+	const int solved = sol != NULL;
 	cholmod_free_dense(&sol, &s->cm);
 	cholmod_free_sparse(&m, &s->cm);
 	cholmod_free_dense(&b, &s->cm);
@@ -496,8 +483,20 @@ static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
 		cholmod_free_factor(&s->factor, &s->cm);
 		cholmod_free_sparse(&s->pattern, &s->cm);
 	}
+	if (!ok && status == CHOLMOD_OUT_OF_MEMORY)
+		return report_fail(rep, MPS_ERR_SYSTEM,
+				   "the direct pressure solve failed (out of memory for the factor "
+				   "of %zu unknowns)", n);
+	if (!ok && status == CHOLMOD_NOT_POSDEF)
+		return report_fail(rep, MPS_ERR_NUMERICAL,
+				   "the direct pressure solve failed (matrix not positive definite)");
 	if (!ok)
-		return MPS_ERR_NUMERICAL;
+		return report_fail(rep, MPS_ERR_NUMERICAL,
+				   "the direct pressure solve failed (CHOLMOD status %d)", status);
+	if (!solved)
+		return report_fail(rep, MPS_ERR_SYSTEM,
+				   "the direct pressure solve failed (out of memory for the solution "
+				   "of %zu unknowns)", n);
 	spmv(a, x, s->q);
 	double bnorm = sqrt(dot(s, a->b, a->b, n)), rr = 0.0;
 	for (size_t i = 0; i < n; i++)
@@ -508,9 +507,9 @@ static enum mps_status direct(struct ppe *s, double *x, struct ppe_stats *st)
 }
 
 enum mps_status ppe_resolve(struct ppe *s, enum mps_ppe_solver method, double *x,
-			    struct ppe_stats *st)
+			    struct ppe_stats *st, struct report *rep)
 {
-	double t0 = now_s();
+	double t0 = clock_seconds();
 	size_t n = s->a.n;
 	st->unknowns = n, st->nnz = s->a.nnz, st->singular = s->singular;
 	enum mps_status rc = MPS_OK;
@@ -520,30 +519,33 @@ enum mps_status ppe_resolve(struct ppe *s, enum mps_ppe_solver method, double *x
 		if (s->singular)
 			remove_mean(s, s->a.b, n);
 		if (method == MPS_PPE_CHOLMOD)
-			rc = direct(s, x, st);
+			rc = direct(s, x, st, rep);
 		else if ((method == MPS_PPE_CG_IC0 && !s->l_start) ||
 			 (method == MPS_PPE_CG_AMG && !s->amg))
-			rc = MPS_ERR_INPUT; /* created without that method's storage */
+			rc = report_fail(rep, MPS_ERR_INPUT,
+					 "the pressure solver was created without the storage of "
+					 "the method asked for (%d)", (int)method);
 		else
 			cg(s, method, x, st);
 		if (rc == MPS_OK && s->singular)
 			remove_mean(s, x, n);
 	}
-	st->solve_s = now_s() - t0;
+	st->solve_s = clock_seconds() - t0;
 	return rc;
 }
 
 enum mps_status ppe_solve(struct ppe *s, const struct particles *p, const struct neighbours *nb,
 			  double re_l, double coef, const uint8_t *role, const double *source,
-			  double p_out, double eps_rel, double *pressure, struct ppe_stats *st)
+			  double p_out, double eps_rel, double *pressure, struct ppe_stats *st,
+			  struct report *rep)
 {
-	double t0 = now_s();
+	double t0 = clock_seconds();
 	assemble(s, p, nb, re_l, coef, role, source, p_out, eps_rel);
 	const struct ppe_csr *a = &s->a;
 	for (size_t r = 0; r < a->n; r++)
 		s->x[r] = pressure[a->particle[r]];
-	st->assemble_s = now_s() - t0;
-	enum mps_status rc = ppe_resolve(s, s->solver, s->x, st);
+	st->assemble_s = clock_seconds() - t0;
+	enum mps_status rc = ppe_resolve(s, s->solver, s->x, st, rep);
 	if (rc != MPS_OK)
 		return rc;
 	for (size_t r = 0; r < a->n; r++)

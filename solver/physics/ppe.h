@@ -14,6 +14,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "base/report.h"
 #include "case/config.h"
 #include "physics/neighbours.h"
 #include "physics/particles.h"
@@ -49,11 +50,13 @@ void ppe_destroy(struct ppe **ppe);
 /* Assemble from role[] (enum ppe_role per particle) and source[] (b_i per particle, Pa/m^2),
  * then solve, warm-started from pressure[] (Pa). On return pressure[] holds the solution at
  * unknowns and p_out at Dirichlet particles; other slots are untouched. A solve that misses
- * the tolerance returns MPS_OK with stats->converged = 0 (the caller decides). */
+ * the tolerance returns MPS_OK with stats->converged = 0 (the caller decides). A failure
+ * is reported in rep with its own cause: MPS_ERR_SYSTEM out of memory, MPS_ERR_NUMERICAL
+ * matrix not positive definite (or another CHOLMOD failure, its status named). */
 enum mps_status ppe_solve(struct ppe *ppe, const struct particles *p, const struct neighbours *nb,
 			  double re_l, double coef, const uint8_t *role, const double *source,
-			  double p_out, double eps_rel, double *pressure,
-			  struct ppe_stats *stats) MPS_MUST_CHECK;
+			  double p_out, double eps_rel, double *pressure, struct ppe_stats *stats,
+			  struct report *rep) MPS_MUST_CHECK;
 
 /* CHOLMOD's bookkeeping since ppe_create: solves, how many reused the symbolic analysis of
  * the previous one (same pattern), and the wall seconds of analysis and numeric
@@ -70,6 +73,6 @@ const struct ppe_csr *ppe_system(const struct ppe *ppe);
 /* Solve the last assembled system again with another method, from x (in/out, length n,
  * in unknown order). For tests: CG against CHOLMOD. */
 enum mps_status ppe_resolve(struct ppe *ppe, enum mps_ppe_solver method, double *x,
-			    struct ppe_stats *stats) MPS_MUST_CHECK;
+			    struct ppe_stats *stats, struct report *rep) MPS_MUST_CHECK;
 
 #endif

@@ -1,21 +1,23 @@
-/* sim.c - simulation state and the MPS time step (design note section 2, Steps 0-13).
+/* sim.c - a simulation's parts and the MPS time step (design note section 2, Steps 0-13).
  *
  * One step n -> n+1, the paper's semi-implicit scheme (Lan et al. 2022, section 1):
  *   u*  = u^n + dt (nu <lap u>^n + g)                  explicit viscosity, eq. (8)
  *   r*  = r^n + dt u*                                  prediction (piston moved here too)
  *   <lap P>^{n+1} = (1-gamma) rho/dt <div u*> - gamma rho/dt^2 (n* - n0)/n0     eq. (4)
  *   u^{n+1} = u* - dt/rho <grad P>^{n+1},  r^{n+1} = r* - dt^2/rho <grad P>^{n+1}   eq. (6)
- * with the collision safety net after the prediction and the open-boundary bookkeeping
- * after the correction. */
+ * with the collision safety net after the prediction, particle shifting after the
+ * correction, and the open-boundary bookkeeping last. */
 #include "physics/sim.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "base/clock.h"
 #include "physics/boundary.h"
+#include "physics/debug.h"
 #include "physics/kernel.h"
+#include "physics/lattice.h"
 #include "physics/operators.h"
 
 /* Slots per neighbour list: twice the perfect-lattice count within the cut-off, which a
@@ -30,84 +32,128 @@ static size_t list_slots(double cutoff_over_dx)
 	return 2 * count + 8;
 }
 
-static double now_s(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-double sim_inflow_velocity(const struct sim *s, double t)
-{
-	const double tr = s->cfg.ramp_time, U = s->cfg.u;
-	if (tr > 0.0 && t < tr)
-		return U * 0.5 * (1.0 - cos(3.141592653589793 * t / tr));
-	return U;
-}
-
 /* Skin added to re_max for neighbour lists built at r^n and used at r*. */
 #define SKIN_OVER_DX 0.5
 
-enum mps_status sim_create(const struct config *cfg, struct sim **out, FILE *err)
+static uint64_t xorshift(uint64_t *st)
+{
+	uint64_t x = *st;
+	x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+	return *st = x;
+}
+
+static double uniform_pm1(uint64_t *st)
+{
+	return 2.0 * ((double)(xorshift(st) >> 11) / 9007199254740992.0) - 1.0;
+}
+
+/* The case's initial velocity and pressure (uniform U, or the Taylor-Green vortex of the
+ * box), and the optional random perturbation of fluid positions. */
+static void initial_fields(const struct domain *dom, struct particles *p)
+{
+	const struct config *c = &dom->cfg;
+	const struct box box = dom->box;
+	const double dx = dom->geo.dx;
+	uint64_t rng = 0x9E3779B97F4A7C15ull ^ (uint64_t)c->seed;
+	const double two_pi = 6.283185307179586;
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID)
+			continue;
+		if (c->initial == MPS_INIT_UNIFORM) {
+			p->u[i] = c->u;
+		} else if (c->initial == MPS_INIT_TAYLOR_GREEN) {
+			double kx = two_pi / box.lx, ky = two_pi / box.ly;
+			double xx = p->x[i] - box.x0, yy = p->y[i] - box.y0;
+			p->u[i] = c->u * sin(kx * xx) * cos(ky * yy);
+			p->v[i] = -c->u * cos(kx * xx) * sin(ky * yy);
+			p->p[i] = 0.25 * c->rho * c->u * c->u * (cos(2 * kx * xx) + cos(2 * ky * yy));
+		}
+		if (c->perturb_over_dx > 0.0) {
+			p->x[i] += c->perturb_over_dx * dx * uniform_pm1(&rng);
+			p->y[i] += c->perturb_over_dx * dx * uniform_pm1(&rng);
+		}
+	}
+}
+
+static enum mps_status workspace_create(struct workspace *w, size_t cap)
+{
+	double **arrays[] = {&w->u_star,       &w->v_star,       &w->wall_u,      &w->wall_v,
+			     &w->visc_body_x,  &w->visc_body_y,  &w->collision_du, &w->collision_dv,
+			     &w->div,          &w->source,       &w->grad_px,     &w->grad_py,
+			     &w->shift_dx,     &w->shift_dy,     &w->shift_du,    &w->shift_dv};
+	for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
+		if (!(*arrays[k] = calloc(cap, sizeof(double))))
+			return MPS_ERR_SYSTEM;
+	if (!(w->role = calloc(cap, 1)) || !(w->perm = calloc(cap, sizeof(uint32_t))) ||
+	    !(w->permute_buf = calloc(cap, 8)))
+		return MPS_ERR_SYSTEM;
+	return MPS_OK;
+}
+
+static void workspace_destroy(struct workspace *w)
+{
+	free(w->u_star), free(w->v_star), free(w->wall_u), free(w->wall_v);
+	free(w->visc_body_x), free(w->visc_body_y), free(w->collision_du), free(w->collision_dv);
+	free(w->div), free(w->source), free(w->grad_px), free(w->grad_py);
+	free(w->shift_dx), free(w->shift_dy), free(w->shift_du), free(w->shift_dv);
+	free(w->role), free(w->perm), free(w->permute_buf);
+	memset(w, 0, sizeof *w);
+}
+
+/* The neighbour lists (cut-off re_max + skin, split at the short radii) and the PPE. */
+static enum mps_status solver_parts_create(struct sim *s, struct report *rep)
+{
+	const struct domain *dom = &s->dom;
+	const double dx = dom->geo.dx;
+	const size_t cap = s->p->capacity;
+	const double cutoff = dom->re_max + SKIN_OVER_DX * dx;
+	const size_t slots = list_slots(cutoff / dx);
+	enum mps_status rc = neighbours_create(&dom->box, cutoff, cap, slots, &s->nb);
+	if (rc == MPS_ERR_INPUT)
+		return report_fail(rep, rc,
+				   "%s: geometry: a periodic direction must span at least three "
+				   "cells of %.6g m (the cut-off)", dom->cfg.name, cutoff);
+	if (rc != MPS_OK)
+		return report_fail(rep, rc, "%s: out of memory for the neighbour lists of %zu "
+				   "particles", dom->cfg.name, cap);
+	double inner = fmax(dom->re_n, dom->re_g); /* the short radii: density, gradient, divergence */
+	if (inner < dom->re_max)
+		neighbours_split(s->nb, inner + SKIN_OVER_DX * dx, inner);
+	rc = ppe_create(cap, slots, dom->cfg.ppe_solver, dom->cfg.ppe_tol, dom->cfg.ppe_max_iter,
+			&s->ppe);
+	if (rc == MPS_OK)
+		rc = workspace_create(&s->work, cap);
+	if (rc != MPS_OK)
+		return report_fail(rep, rc, "%s: out of memory for the solver's arrays of %zu "
+				   "particles", dom->cfg.name, cap);
+	return MPS_OK;
+}
+
+enum mps_status sim_create(const struct config *cfg, struct sim **out, struct report *rep)
 {
 	struct sim *s = calloc(1, sizeof *s);
 	if (!s)
-		return MPS_ERR_SYSTEM;
-	s->cfg = *cfg;
-	const double dx = config_dx(cfg);
-	s->re_n = cfg->re_n_over_dx * dx;
-	s->re_g = cfg->re_g_over_dx * dx;
-	s->re_l = cfg->re_l_over_dx * dx;
-	s->re_max = fmax(s->re_l, fmax(s->re_n, s->re_g));
-	double lam;
-	kernel_lattice_constants(s->re_n, dx, 0, &s->n0_n, &lam);
-	kernel_lattice_constants(s->re_g, dx, 0, &s->n0_g, &lam);
-	kernel_lattice_constants(s->re_l, dx, 0, &s->n0_l, &s->lambda_l);
-	s->coef_lap = 4.0 / (s->lambda_l * s->n0_l);
-
-	/* Time step: the advective CFL, and half the Gershgorin bound of forward-Euler
-	 * viscosity. |<lap>| <= 2 (2d/(lambda n0)) sum_j W = 8 n_i/(lambda n0), so explicit
-	 * viscosity is stable for dt <= lambda/(4 nu) while n_i <= n0; half of it leaves room
-	 * for crowding: dt_visc = lambda_l/(8 nu) (0.33 dx^2/nu at re_l = 3.1 dx, against the
-	 * lattice's exact 1.10 dx^2/nu). */
-	s->dt_cfl = cfg->u > 0.0 ? cfg->cfl * dx / cfg->u : HUGE_VAL;
-	s->dt_visc = s->lambda_l / (8.0 * cfg->nu);
-	s->dt = cfg->dt > 0.0 ? cfg->dt : fmin(s->dt_cfl, s->dt_visc);
-
-	enum mps_status rc = boundary_build(s, err);
-	if (rc != MPS_OK) {
-		sim_destroy(&s);
-		return rc;
-	}
-	size_t cap = s->p->capacity;
-	double cutoff = s->re_max + SKIN_OVER_DX * dx;
-	size_t slots = list_slots(cutoff / dx);
-	rc = neighbours_create(&s->nb_box, cutoff, cap, slots, &s->nb);
-	double inner = fmax(s->re_n, s->re_g); /* the short radii: density, gradient, divergence */
-	if (rc == MPS_OK && inner < s->re_max)
-		neighbours_split(s->nb, inner + SKIN_OVER_DX * dx, inner);
-	if (rc == MPS_ERR_INPUT)
-		fprintf(err, "%s: geometry: a periodic direction must span at least three cells "
-			     "of %.6g m (the cut-off)\n", cfg->name, cutoff);
+		return report_fail(rep, MPS_ERR_SYSTEM, "%s: out of memory", cfg->name);
+	enum mps_status rc = domain_init(&s->dom, cfg, rep);
+	const struct domain *dom = &s->dom;
 	if (rc == MPS_OK)
-		rc = ppe_create(cap, slots, cfg->ppe_solver, cfg->ppe_tol, cfg->ppe_max_iter, &s->ppe);
-	double **scr[] = {&s->us, &s->vs, &s->uw, &s->vw, &s->div, &s->src, &s->gx, &s->gy,
-			  &s->du, &s->dv, &s->fvx, &s->fvy};
-	for (size_t k = 0; rc == MPS_OK && k < sizeof scr / sizeof scr[0]; k++)
-		if (!(*scr[k] = calloc(cap, sizeof(double))))
-			rc = MPS_ERR_SYSTEM;
-	if (rc == MPS_OK && (!(s->role = calloc(cap, 1)) || !(s->perm = calloc(cap, sizeof(uint32_t))) ||
-			     !(s->permute_buf = calloc(cap, 8))))
-		rc = MPS_ERR_SYSTEM;
+		rc = lattice_populate(&dom->cfg, &dom->geo, &dom->lattice, &dom->box, &s->p, rep);
+	if (rc == MPS_OK) {
+		s->counters.next_id = (int64_t)s->p->count;
+		s->counters.piston_front = dom->geo.piston_front0;
+		s->counters.piston_s = 0.0;
+		initial_fields(dom, s->p);
+		rc = solver_parts_create(s, rep);
+	}
 	if (rc != MPS_OK) {
 		sim_destroy(&s);
 		return rc;
 	}
-	boundary_flag_band(s);
+	boundary_flag_band(dom, s->p);
 	/* initial number density, for output and diagnostics */
 	size_t worst = 0;
 	if (neighbours_build(s->nb, s->p, &worst) == MPS_OK)
-		op_number_density(s->p, s->nb, s->re_n,
+		op_number_density(s->p, s->nb, OP_UNIFORM(dom->re_n),
 				  (struct op_sel){MPS_MASK_ACTIVE, MPS_MASK_ACTIVE}, s->p->n);
 	*out = s;
 	return MPS_OK;
@@ -121,10 +167,8 @@ void sim_destroy(struct sim **ps)
 	particles_destroy(&s->p);
 	neighbours_destroy(&s->nb);
 	ppe_destroy(&s->ppe);
-	free(s->geo.row_y);
-	free(s->us), free(s->vs), free(s->uw), free(s->vw), free(s->div), free(s->src);
-	free(s->gx), free(s->gy), free(s->du), free(s->dv), free(s->role);
-	free(s->fvx), free(s->fvy), free(s->perm), free(s->permute_buf);
+	domain_free(&s->dom);
+	workspace_destroy(&s->work);
 	free(s);
 	*ps = NULL;
 }
@@ -133,130 +177,131 @@ size_t sim_memory_bytes(const struct sim *s)
 {
 	size_t cap = s->p->capacity, slots = s->nb->max_per;
 	size_t per = 9 * sizeof(double) + sizeof(int64_t) + 3; /* particles */
-	per += 12 * sizeof(double) + 1 + 4 + 8;                  /* scratch, permutation */
+	per += 16 * sizeof(double) + 1 + 4 + 8;                  /* workspace, permutation */
 	per += 5 * sizeof(uint32_t) + 2 * sizeof(double) +       /* neighbours: grid, counts, */
 	       slots * sizeof(uint32_t);                         /* cell-order positions, lists */
-	per += (slots + 1) * (sizeof(uint32_t) + sizeof(double)) * (s->cfg.ppe_solver == MPS_PPE_CG_IC0 ? 2 : 1);
+	per += (slots + 1) * (sizeof(uint32_t) + sizeof(double)) *
+	       (s->dom.cfg.ppe_solver == MPS_PPE_CG_IC0 ? 2 : 1);
 	per += 8 * sizeof(double) + 2 * sizeof(uint32_t);        /* PPE vectors */
 	return cap * per;
 }
 
-/* Step 1: explicit viscosity (Koshizuka Laplacian, radius re_l) and body force, prediction.
- * u~_j: fluid u_j; no-slip walls their mirror velocity (uw); slip walls and the piston are
- * skipped (no shear). Frozen outlet band: u* = (U, 0), the band's column velocity, which by
- * continuity is the inflow velocity. */
-/* The velocity neighbour j contributes to a viscous or velocity-gradient sum: its own for
- * fluid, the no-slip mirror (s->uw, s->vw) for body walls and no-slip side walls; 0 (skip)
- * for slip walls and the piston, which take no part in the velocity sums. */
-static inline int neighbour_velocity(const struct sim *s, uint32_t j, int noslip_side, double *u,
-				     double *v)
+/* Step 0: every reorder_interval steps the particles go to cell order (sums then walk
+ * memory in order; a developed wake has mixed them), then the neighbour lists at r^n,
+ * cut-off re_max + skin. The step number alone decides, so a restart repeats it. State
+ * kept across steps by slot lives in struct particles, or finds its slots again by id
+ * (means.c). */
+static enum mps_status find_neighbours(const struct domain *dom, struct particles *p,
+				       struct neighbours *nb, long step, struct workspace *w,
+				       struct report *rep)
 {
-	const struct particles *p = s->p;
-	if (p->type[j] == MPS_FLUID) {
-		*u = p->u[j], *v = p->v[j];
-		return 1;
+	if (dom->cfg.reorder_interval > 0 && step % dom->cfg.reorder_interval == 0) {
+		neighbours_cell_order(nb, p, w->perm);
+		particles_permute(p, w->perm, w->permute_buf);
 	}
-	if ((p->wall[j] == MPS_WALL_SIDE && noslip_side) || p->wall[j] == MPS_WALL_BODY) {
-		*u = s->uw[j], *v = s->vw[j];
-		return 1;
-	}
-	return 0;
+	size_t worst = 0;
+	enum mps_status rc = neighbours_build(nb, p, &worst);
+	if (rc != MPS_OK)
+		return report_fail(rep, rc,
+				   "step %ld: particle id %lld has more than %zu neighbours within "
+				   "%.4g m (particles clustering)",
+				   step + 1, (long long)p->id[worst], nb->max_per, nb->cutoff);
+	return MPS_OK;
 }
 
-static void predict(struct sim *s, double U)
+/* Step 1: explicit viscosity (Koshizuka Laplacian, radius re_l, through op_laplacian_sums
+ * with the viscous rule: fluid u_j; no-slip walls their mirror velocity; slip walls and the
+ * piston skipped, no shear) and body force, then the prediction. Frozen outlet band:
+ * u* = (U, 0), the band's column velocity, which by continuity is the inflow velocity.
+ * Non-fluid: u* is what the divergence sees (the piston U; with the corrected divergence
+ * the body's no-slip mirror; else 0). */
+static void predict(const struct domain *dom, struct particles *p, const struct neighbours *nb,
+		    double U, struct workspace *w, struct counters *ctr)
 {
-	struct particles *p = s->p;
-	const int corrected = s->cfg.divergence == MPS_DIV_CORRECTED;
-	const int noslip_side = s->cfg.y_boundary == MPS_Y_NOSLIP;
-	const int frozen = s->cfg.outlet_velocity == MPS_OUTLET_FROZEN;
-	const double re2 = s->re_l * s->re_l, c = s->cfg.nu * s->coef_lap, dt = s->dt;
-	const double gx = s->cfg.body_force_x;
+	const struct config *cfg = &dom->cfg;
+	const int corrected = cfg->divergence == MPS_DIV_CORRECTED;
+	const int frozen = cfg->outlet_velocity == MPS_OUTLET_FROZEN;
+	const double c = cfg->nu * dom->coef_lap, dt = dom->dt, gx = cfg->body_force_x;
+	const struct op_velocity field = {p->u, p->v, w->wall_u, w->wall_v, 0,
+					  cfg->y_boundary == MPS_Y_NOSLIP};
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID) {
 			if (p->type[i] != MPS_GHOST) {
-				/* the corrected divergence sees the body's no-slip mirror */
 				int piston = p->wall[i] == MPS_WALL_PISTON;
 				int body = p->wall[i] == MPS_WALL_BODY && corrected;
-				s->us[i] = piston ? U : body ? s->uw[i] : 0.0;
-				s->vs[i] = body ? s->vw[i] : 0.0;
+				w->u_star[i] = piston ? U : body ? w->wall_u[i] : 0.0;
+				w->v_star[i] = body ? w->wall_v[i] : 0.0;
 			}
 			continue;
 		}
-		s->fvx[i] = s->fvy[i] = 0.0;
+		w->visc_body_x[i] = w->visc_body_y[i] = 0.0;
 		if (frozen && p->out[i]) {
-			s->us[i] = U, s->vs[i] = 0.0;
+			w->u_star[i] = U, w->v_star[i] = 0.0;
 			continue;
 		}
-		const uint32_t *li = neighbours_of(s->nb, i);
-		double su = 0.0, sv = 0.0, bu = 0.0, bv = 0.0;
-		for (uint32_t k = 0, e = neighbours_span(s->nb, i, s->re_l); k < e; k++) {
-			uint32_t j = li[k];
-			double uj, vj;
-			if (!neighbour_velocity(s, j, noslip_side, &uj, &vj))
-				continue;
-			double ddx, ddy;
-			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
-			double r2 = ddx * ddx + ddy * ddy;
-			if (r2 >= re2)
-				continue;
-			double w = kernel_w(sqrt(r2), s->re_l);
-			su += w * (uj - p->u[i]);
-			sv += w * (vj - p->v[i]);
-			if (p->wall[j] == MPS_WALL_BODY)
-				bu += w * (uj - p->u[i]), bv += w * (vj - p->v[i]);
-		}
-		s->us[i] = p->u[i] + dt * (c * su + gx);
-		s->vs[i] = p->v[i] + dt * (c * sv);
-		s->fvx[i] = c * bu, s->fvy[i] = c * bv;
+		const struct op_lap_sums lap = op_laplacian_sums(p, nb, i, dom->re_l, &field);
+		w->u_star[i] = p->u[i] + dt * (c * lap.u + gx);
+		w->v_star[i] = p->v[i] + dt * (c * lap.v);
+		w->visc_body_x[i] = c * lap.body_u, w->visc_body_y[i] = c * lap.body_v;
 	}
 	/* positions to r* (fluid and piston); p->u keeps u^n until the correction */
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_FLUID) {
-			p->x[i] += dt * s->us[i];
-			p->y[i] += dt * s->vs[i];
+			p->x[i] += dt * w->u_star[i];
+			p->y[i] += dt * w->v_star[i];
 		} else if (p->wall[i] == MPS_WALL_PISTON) {
 			p->x[i] += dt * U;
 		}
 	}
-	if (s->cfg.x_boundary == MPS_X_INFLOW_OUTFLOW) {
-		s->piston_front += dt * U;
-		s->piston_s += dt * U;
+	if (cfg->x_boundary == MPS_X_INFLOW_OUTFLOW) {
+		ctr->piston_front += dt * U;
+		ctr->piston_s += dt * U;
 	}
+}
+
+/* A collision pair's normal speed of approach vn (> 0: approaching) and unit normal,
+ * from the separation (dx, dy), r2 and the relative velocity u_i - u_j. */
+static inline double approach_speed(double dx, double dy, double r2, double du, double dv,
+				    double *nx, double *ny)
+{
+	double r = sqrt(r2);
+	*nx = dx / r, *ny = dy / r;
+	return du * *nx + dv * *ny;
 }
 
 /* Step 2: collision. Pairs closer than alpha_c dx and approaching lose their approaching
  * normal velocity with restitution e (equal masses; a wall partner is infinitely heavy).
  * Jacobi (gather) form: every fluid particle sums its own changes, so the result does not
- * depend on the order or thread count. */
-static size_t collide(struct sim *s)
+ * depend on the order or thread count. Returns the number of collision events. */
+static size_t collide(const struct domain *dom, struct particles *p, const struct neighbours *nb,
+		      struct workspace *w)
 {
-	struct particles *p = s->p;
-	const double dist = s->cfg.collision_over_dx * s->geo.dx, e = s->cfg.restitution;
+	const double dist = dom->cfg.collision_over_dx * dom->geo.dx, e = dom->cfg.restitution;
 	if (dist <= 0.0)
 		return 0;
+	double *du = w->collision_du, *dv = w->collision_dv;
+	const double *us = w->u_star, *vs = w->v_star;
 	size_t events = 0;
 #pragma omp parallel for schedule(static) reduction(+ : events)
 	for (size_t i = 0; i < p->count; i++) {
-		s->du[i] = s->dv[i] = 0.0;
+		du[i] = dv[i] = 0.0;
 		if (p->type[i] != MPS_FLUID)
 			continue;
-		const uint32_t *li = neighbours_of(s->nb, i);
-		for (uint32_t k = 0, end = neighbours_span(s->nb, i, dist); k < end; k++) {
-			uint32_t j = li[k];
-			double ddx, ddy;
-			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
-			double r2 = ddx * ddx + ddy * ddy;
-			if (r2 >= dist * dist || r2 <= 0.0)
+		NEIGHBOURS_PAIRS(q, nb, p, i, dist, 1)
+		{
+			const uint32_t j = q.j;
+			if (q.r2 <= 0.0)
 				continue;
-			double r = sqrt(r2), nx = ddx / r, ny = ddy / r;
-			double vn = (s->us[i] - s->us[j]) * nx + (s->vs[i] - s->vs[j]) * ny;
+			double nx, ny;
+			double vn = approach_speed(q.dx, q.dy, q.r2, us[i] - us[j], vs[i] - vs[j], &nx,
+						   &ny);
 			if (vn <= 0.0)
 				continue;
 			int wall = p->type[j] != MPS_FLUID;
 			double f = wall ? (1.0 + e) : 0.5 * (1.0 + e);
-			s->du[i] -= f * vn * nx;
-			s->dv[i] -= f * vn * ny;
+			du[i] -= f * vn * nx;
+			dv[i] -= f * vn * ny;
 			events += wall || i < j;
 		}
 	}
@@ -264,48 +309,93 @@ static size_t collide(struct sim *s)
 		for (size_t i = 0; i < p->count; i++) {
 			if (p->type[i] != MPS_FLUID)
 				continue;
-			s->us[i] += s->du[i], s->vs[i] += s->dv[i];
-			p->x[i] += s->dt * s->du[i], p->y[i] += s->dt * s->dv[i];
+			w->u_star[i] += du[i], w->v_star[i] += dv[i];
+			p->x[i] += dom->dt * du[i], p->y[i] += dom->dt * dv[i];
 		}
 	return events;
 }
 
-/* Step 6: the mixed source b_i of the SPD system (see ppe.h) at F and W1 rows. */
-static void source(struct sim *s)
+/* Steps 3-4 (and the closing divergence of Step 13): number density and the divergence of
+ * the velocity in w->u_star at the current positions. */
+static const struct op_sel fluid_and_w1 = {MPS_MASK(MPS_FLUID) | MPS_MASK(MPS_WALL1),
+					   MPS_MASK_ACTIVE};
+static const struct op_sel fluid_only = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE};
+
+static void divergence(const struct domain *dom, const struct particles *p,
+		       const struct neighbours *nb, struct op_sel at, struct workspace *w)
 {
-	const struct particles *p = s->p;
-	const double rho = s->cfg.rho, dt = s->dt, gm = s->cfg.gamma_mix;
-	const int wall_div = s->cfg.wall_divergence;
+	op_divergence(p, nb, OP_UNIFORM(dom->re_g), OP_UNIFORM(dom->n0_g), at,
+		      dom->cfg.divergence == MPS_DIV_CORRECTED, w->u_star, w->v_star, w->div);
+}
+
+/* Step 6: the mixed source b_i of the SPD system (see ppe.h) at F and W1 rows. */
+static void source(const struct domain *dom, const struct particles *p, const uint8_t *role,
+		   const double *div_star, double *b)
+{
+	const double rho = dom->cfg.rho, dt = dom->dt, gm = dom->cfg.gamma_mix, n0 = dom->n0_n;
+	const int wall_div = dom->cfg.wall_divergence;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
-		if (s->role[i] != PPE_UNKNOWN) {
-			s->src[i] = 0.0;
+		if (role[i] != PPE_UNKNOWN) {
+			b[i] = 0.0;
 			continue;
 		}
-		double div = (p->type[i] == MPS_FLUID || wall_div) ? s->div[i] : 0.0;
-		s->src[i] = -(1.0 - gm) * rho / dt * div +
-			    gm * rho / (dt * dt) * (p->n[i] - s->n0_n) / s->n0_n;
+		double div = (p->type[i] == MPS_FLUID || wall_div) ? div_star[i] : 0.0;
+		b[i] = -(1.0 - gm) * rho / dt * div + gm * rho / (dt * dt) * (p->n[i] - n0) / n0;
 	}
 }
 
-/* Step 10: correction of velocity and position. */
-static void correct(struct sim *s)
+/* Steps 5-7: roles, source, assembly and solve (warm start from P^n). A solver failure is
+ * reported with its own cause (ppe_solve's message) after the step number. */
+static enum mps_status solve_pressure(const struct domain *dom, struct particles *p,
+				      const struct neighbours *nb, struct ppe *ppe, long step,
+				      double piston_front, struct workspace *w, struct sim_diag *d,
+				      struct report *rep)
 {
-	struct particles *p = s->p;
-	const int frozen = s->cfg.outlet_velocity == MPS_OUTLET_FROZEN;
-	const double k = s->dt / s->cfg.rho;
+	boundary_roles(dom, p, piston_front, w->role);
+	source(dom, p, w->role, w->div, w->source);
+	struct ppe_stats st;
+	struct report why = report_to(NULL);
+	enum mps_status rc = ppe_solve(ppe, p, nb, dom->re_l, dom->coef_lap, w->role, w->source,
+				       dom->cfg.p_out, dom->cfg.eps_rel, p->p, &st, &why);
+	if (rc != MPS_OK)
+		return report_fail(rep, rc, "step %ld: %s", step, why.last);
+	d->n_unknowns = st.unknowns;
+	d->ppe_iterations = st.iterations;
+	d->ppe_residual = st.residual;
+	d->ppe_converged = st.converged;
+	d->t_assemble = st.assemble_s, d->t_solve = st.solve_s;
+	return MPS_OK;
+}
+
+/* Steps 8-9: dummy pressures, then the pressure gradient at fluid particles (the
+ * minimum-pressure form by default, solver.gradient). */
+static void pressure_gradient(const struct domain *dom, struct particles *p,
+			      const struct neighbours *nb, struct workspace *w)
+{
+	boundary_dummy_pressure(dom, p, nb, w->role);
+	op_gradient(p, nb, OP_UNIFORM(dom->re_g), OP_UNIFORM(dom->n0_g), fluid_only, p->p,
+		    dom->cfg.gradient != MPS_GRAD_CORRECTED, dom->cfg.gradient != MPS_GRAD_MINIMUM,
+		    w->grad_px, w->grad_py);
+}
+
+/* Step 10: correction of velocity and position. */
+static void correct(const struct domain *dom, struct particles *p, const struct workspace *w)
+{
+	const int frozen = dom->cfg.outlet_velocity == MPS_OUTLET_FROZEN;
+	const double k = dom->dt / dom->cfg.rho;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID)
 			continue;
 		if (frozen && p->out[i]) {
-			p->u[i] = s->us[i], p->v[i] = s->vs[i];
+			p->u[i] = w->u_star[i], p->v[i] = w->v_star[i];
 			continue;
 		}
-		p->u[i] = s->us[i] - k * s->gx[i];
-		p->v[i] = s->vs[i] - k * s->gy[i];
-		p->x[i] -= s->dt * k * s->gx[i];
-		p->y[i] -= s->dt * k * s->gy[i];
+		p->u[i] = w->u_star[i] - k * w->grad_px[i];
+		p->v[i] = w->v_star[i] - k * w->grad_py[i];
+		p->x[i] -= dom->dt * k * w->grad_px[i];
+		p->y[i] -= dom->dt * k * w->grad_py[i];
 	}
 }
 
@@ -314,75 +404,108 @@ static void correct(struct sim *s)
  *     grad C_i = d/n0_g sum_j (r_j - r_i) W(r_ij; re_g) / |r_ij|^2,
  *     dr_i     = -A dx U dt grad C_i,  |dr_i| <= shift_max dx,
  * and the velocity follows by a first-order Taylor step, u_i += (grad u)_i . dr_i, with the
- * plain gradient over fluid and no-slip wall neighbours (their mirror velocities). Zero on a
- * perfect lattice; it moves particles from crowded into sparse places (voids at corners, a
- * collapsing lattice row). Outlet-band particles and fluid within re_g of the piston are not
- * shifted (design note 6.1; shifting beside the piston drove a sawtooth divergence at its
- * W1 layer with the refill period dx/U). Gather form: dr and grad u are computed from the
- * positions before any particle moves. */
-static void shift(struct sim *s)
+ * plain gradient over fluid and no-slip wall neighbours (their mirror velocities: the
+ * viscous rule of op_viscous_partner). Zero on a perfect lattice; it moves particles from
+ * crowded into sparse places (voids at corners, a collapsing lattice row). Outlet-band
+ * particles and fluid within re_g of the piston are not shifted (design note 6.1; shifting
+ * beside the piston drove a sawtooth divergence at its W1 layer with the refill period
+ * dx/U). Gather form: dr and grad u are computed from the positions before any particle
+ * moves. */
+static void shift(const struct domain *dom, struct particles *p, const struct neighbours *nb,
+		  struct workspace *w)
 {
-	struct particles *p = s->p;
-	const double A = s->cfg.shift_coefficient;
+	const struct config *cfg = &dom->cfg;
+	const double A = cfg->shift_coefficient;
 	if (A <= 0.0)
 		return;
-	const double dx = s->geo.dx, re = s->re_g, re2 = re * re;
-	const double D = A * dx * s->cfg.u * s->dt, cap = s->cfg.shift_max_over_dx * dx;
-	const double c = 2.0 / s->n0_g;
-	const int noslip_side = s->cfg.y_boundary == MPS_Y_NOSLIP;
+	const double dx = dom->geo.dx, re = dom->re_g;
+	const double D = A * dx * cfg->u * dom->dt, cap = cfg->shift_max_over_dx * dx;
+	const double c = 2.0 / dom->n0_g;
+	const struct op_velocity field = {p->u, p->v, w->wall_u, w->wall_v, 0,
+					  cfg->y_boundary == MPS_Y_NOSLIP};
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
-		s->du[i] = s->dv[i] = s->gx[i] = s->gy[i] = 0.0;
+		w->shift_dx[i] = w->shift_dy[i] = w->shift_du[i] = w->shift_dv[i] = 0.0;
 		if (p->type[i] != MPS_FLUID || p->out[i])
 			continue;
-		const uint32_t *li = neighbours_of(s->nb, i);
 		double cx = 0.0, cy = 0.0, uxx = 0.0, uxy = 0.0, vxx = 0.0, vxy = 0.0;
 		int skip = 0;
-		for (uint32_t k = 0, e = neighbours_span(s->nb, i, re); k < e; k++) {
-			uint32_t j = li[k];
-			double ddx, ddy;
-			box_sep(&s->nb->box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
-			double r2 = ddx * ddx + ddy * ddy;
-			if (r2 >= re2 || r2 <= 0.0)
+		NEIGHBOURS_PAIRS(q, nb, p, i, re, 1)
+		{
+			const double ddx = q.dx, ddy = q.dy, r2 = q.r2;
+			if (r2 <= 0.0)
 				continue;
-			if (p->wall[j] == MPS_WALL_PISTON)
+			if (p->wall[q.j] == MPS_WALL_PISTON)
 				skip = 1; /* the piston's refill keeps its own lattice */
-			double w = kernel_w(sqrt(r2), re) / r2;
-			cx += w * ddx, cy += w * ddy;
+			double wt = kernel_w(sqrt(r2), re) / r2;
+			cx += wt * ddx, cy += wt * ddy;
 			double uj, vj;
-			if (!neighbour_velocity(s, j, noslip_side, &uj, &vj))
+			if (!op_viscous_partner(p, &field, q.j, &uj, &vj))
 				continue;
-			uxx += w * (uj - p->u[i]) * ddx, uxy += w * (uj - p->u[i]) * ddy;
-			vxx += w * (vj - p->v[i]) * ddx, vxy += w * (vj - p->v[i]) * ddy;
+			uxx += wt * (uj - p->u[i]) * ddx, uxy += wt * (uj - p->u[i]) * ddy;
+			vxx += wt * (vj - p->v[i]) * ddx, vxy += wt * (vj - p->v[i]) * ddy;
 		}
 		if (skip)
 			continue;
 		double sx = -D * c * cx, sy = -D * c * cy, m = sqrt(sx * sx + sy * sy);
 		if (m > cap)
 			sx *= cap / m, sy *= cap / m;
-		s->du[i] = sx, s->dv[i] = sy;
-		s->gx[i] = c * (uxx * sx + uxy * sy);
-		s->gy[i] = c * (vxx * sx + vxy * sy);
+		w->shift_dx[i] = sx, w->shift_dy[i] = sy;
+		w->shift_du[i] = c * (uxx * sx + uxy * sy);
+		w->shift_dv[i] = c * (vxx * sx + vxy * sy);
 	}
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID || p->out[i])
 			continue;
-		p->x[i] += s->du[i], p->y[i] += s->dv[i];
-		p->u[i] += s->gx[i], p->v[i] += s->gy[i];
+		p->x[i] += w->shift_dx[i], p->y[i] += w->shift_dy[i];
+		p->u[i] += w->shift_du[i], p->v[i] += w->shift_dv[i];
 	}
 }
 
-/* Step 13: diagnostics and the failure checks. */
-static enum mps_status check_and_measure(struct sim *s)
+/* The shedding trigger (design note 5.3): once, at the first step with t >= kick_time, a
+ * transverse velocity kick_velocity_over_u U is added to the fluid in the D x D patch
+ * just behind the body. Decided by the step number alone, so a restart repeats it exactly. */
+static void kick(const struct domain *dom, struct particles *p, long step)
 {
-	struct particles *p = s->p;
-	struct sim_diag *d = &s->diag;
-	const struct config *c = &s->cfg;
+	const struct config *c = &dom->cfg;
+	if (c->body == MPS_BODY_NONE || c->kick_time <= 0.0 || c->kick_velocity_over_u <= 0.0)
+		return;
+	long at = (long)ceil(c->kick_time / dom->dt - 1e-9);
+	if (step != at)
+		return;
+	const double half = 0.5 * c->d;
+	for (size_t i = 0; i < p->count; i++)
+		if (p->type[i] == MPS_FLUID && p->x[i] > c->centre_x + half &&
+		    p->x[i] <= c->centre_x + 3 * half && fabs(p->y[i] - c->centre_y) <= half)
+			p->v[i] += c->kick_velocity_over_u * c->u;
+}
+
+/* After Step 12: the force on the body, the shedding kick, an injected fault, and the
+ * divergence of u^{n+1} at r^{n+1} for the diagnostics. step: the step just completed. */
+static void after_step(const struct domain *dom, struct particles *p, const struct neighbours *nb,
+		       struct workspace *w, long step, struct forces *force)
+{
+	if (dom->cfg.body != MPS_BODY_NONE)
+		forces_compute(dom, p, w->visc_body_x, w->visc_body_y, force);
+	kick(dom, p, step);
+	debug_inject(&dom->cfg, p, step);
+	for (size_t i = 0; i < p->count; i++)
+		if (p->type[i] == MPS_FLUID)
+			w->u_star[i] = p->u[i], w->v_star[i] = p->v[i];
+	divergence(dom, p, nb, fluid_only, w);
+}
+
+/* Step 13: diagnostics and the failure checks. step: the step being checked (1-based). */
+static enum mps_status check_and_measure(const struct domain *dom, const struct particles *p,
+					 const double *div, const struct boundary_events *ev,
+					 struct counters *ctr, long step, struct sim_diag *d,
+					 struct report *rep)
+{
+	const struct config *c = &dom->cfg;
 	const double umax_allowed = c->max_velocity_over_u * c->u;
 	size_t nf = 0, ng = 0, low = 0, ndc = 0;
 	double sdev = 0.0, mdev = 0.0, umax = 0.0, dmax = 0.0, su = 0.0, sp = 0.0;
-	const long step = s->fail_step; /* the step being checked */
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_GHOST) {
 			ng++;
@@ -393,37 +516,31 @@ static enum mps_status check_and_measure(struct sim *s)
 		nf++;
 		double uu = p->u[i], vv = p->v[i], pp = p->p[i];
 		if (!isfinite(uu) || !isfinite(vv) || !isfinite(pp) || !isfinite(p->x[i]) ||
-		    !isfinite(p->y[i])) {
-			snprintf(s->fail_message, sizeof s->fail_message,
-				 "step %ld: non-finite %s at fluid particle id %lld", step,
-				 !isfinite(pp) ? "pressure" : "velocity or position",
-				 (long long)p->id[i]);
-			return MPS_ERR_NUMERICAL;
-		}
+		    !isfinite(p->y[i]))
+			return report_fail(rep, MPS_ERR_NUMERICAL,
+					   "step %ld: non-finite %s at fluid particle id %lld", step,
+					   !isfinite(pp) ? "pressure" : "velocity or position",
+					   (long long)p->id[i]);
 		double speed = sqrt(uu * uu + vv * vv);
-		if (umax_allowed > 0.0 && speed > umax_allowed) {
-			snprintf(s->fail_message, sizeof s->fail_message,
-				 "step %ld: velocity blow-up at fluid particle id %lld: |u| = %.6g m/s "
-				 "> limits.max_velocity_over_u * U = %.6g m/s",
-				 step, (long long)p->id[i], speed, umax_allowed);
-			return MPS_ERR_NUMERICAL;
-		}
+		if (umax_allowed > 0.0 && speed > umax_allowed)
+			return report_fail(rep, MPS_ERR_NUMERICAL,
+					   "step %ld: velocity blow-up at fluid particle id %lld: |u| = "
+					   "%.6g m/s > limits.max_velocity_over_u * U = %.6g m/s",
+					   step, (long long)p->id[i], speed, umax_allowed);
 		umax = fmax(umax, speed);
 		if (p->out[i])
 			continue;
-		double ratio = p->n[i] / s->n0_n;
-		if (ratio < c->min_density_ratio) {
-			snprintf(s->fail_message, sizeof s->fail_message,
-				 "step %ld: number-density collapse at fluid particle id %lld: "
-				 "n*/n0 = %.4g < limits.min_density_ratio = %.4g",
-				 step, (long long)p->id[i], ratio, c->min_density_ratio);
-			return MPS_ERR_NUMERICAL;
-		}
+		double ratio = p->n[i] / dom->n0_n;
+		if (ratio < c->min_density_ratio)
+			return report_fail(rep, MPS_ERR_NUMERICAL,
+					   "step %ld: number-density collapse at fluid particle id %lld: "
+					   "n*/n0 = %.4g < limits.min_density_ratio = %.4g",
+					   step, (long long)p->id[i], ratio, c->min_density_ratio);
 		double dev = fabs(ratio - 1.0);
 		sdev += dev, mdev = fmax(mdev, dev), ndc++;
 		su += uu, sp += pp;
 		low += ratio < 0.97;
-		dmax = fmax(dmax, fabs(s->div[i]));
+		dmax = fmax(dmax, fabs(div[i]));
 	}
 	d->n_fluid = nf, d->n_ghost = ng, d->low_density = low;
 	d->nd_dev_mean = ndc ? sdev / (double)ndc : 0.0;
@@ -431,153 +548,72 @@ static enum mps_status check_and_measure(struct sim *s)
 	d->u_mean = ndc ? su / (double)ndc : 0.0;
 	d->p_mean = ndc ? sp / (double)ndc : 0.0;
 	d->div_max = dmax;
-	d->cfl = s->dt * umax / s->geo.dx;
-	long escape_limit = (long)fmax(10.0, 1e-3 * (double)s->geo.n_fluid0);
-	if (s->escapes_total > escape_limit) {
-		/* fail_message already names the last particle that entered a wall */
-		char last[400];
-		memcpy(last, s->fail_message, sizeof last - 1);
-		last[sizeof last - 1] = 0;
-		snprintf(s->fail_message, sizeof s->fail_message,
-			 "%.400s; %ld particles have entered walls (limit %ld)", last,
-			 s->escapes_total, escape_limit);
-		return MPS_ERR_NUMERICAL;
-	}
+	d->cfl = dom->dt * umax / dom->geo.dx;
+	long escape_limit = (long)fmax(10.0, 1e-3 * (double)dom->geo.n_fluid0);
+	if (ctr->escapes_total > escape_limit) /* naming the last particle that entered a wall */
+		return report_fail(rep, MPS_ERR_NUMERICAL,
+				   "%.399s; %ld particles have entered walls (limit %ld)",
+				   ev->last_escape, ctr->escapes_total, escape_limit);
 	if (!d->ppe_converged) {
-		if (++s->ppe_bad_streak >= c->ppe_fail_steps) {
-			snprintf(s->fail_message, sizeof s->fail_message,
-				 "step %ld: pressure solve did not converge for %d consecutive steps "
-				 "(residual %.3g > solver.ppe_tol %.3g after %d iterations)",
-				 step, s->ppe_bad_streak, d->ppe_residual, c->ppe_tol, d->ppe_iterations);
-			return MPS_ERR_NUMERICAL;
-		}
+		if (++ctr->ppe_bad_streak >= c->ppe_fail_steps)
+			return report_fail(rep, MPS_ERR_NUMERICAL,
+					   "step %ld: pressure solve did not converge for %d "
+					   "consecutive steps (residual %.3g > solver.ppe_tol %.3g "
+					   "after %d iterations)",
+					   step, ctr->ppe_bad_streak, d->ppe_residual, c->ppe_tol,
+					   d->ppe_iterations);
 	} else {
-		s->ppe_bad_streak = 0;
+		ctr->ppe_bad_streak = 0;
 	}
 	return MPS_OK;
 }
 
-/* The shedding trigger (design note 5.3): once, at the first step with t >= kick_time, a
- * transverse velocity kick_velocity_over_u U is added to the fluid in the D x D patch
- * just behind the body. Decided by the step number alone, so a restart repeats it exactly. */
-static void kick(struct sim *s)
+/* The wall seconds since the last mark into *phase, and a new mark. */
+static void phase_time(double *mark, double *phase)
 {
-	const struct config *c = &s->cfg;
-	if (c->body == MPS_BODY_NONE || c->kick_time <= 0.0 || c->kick_velocity_over_u <= 0.0)
-		return;
-	long at = (long)ceil(c->kick_time / s->dt - 1e-9);
-	if (s->step != at)
-		return;
-	struct particles *p = s->p;
-	const double half = 0.5 * c->d;
-	for (size_t i = 0; i < p->count; i++)
-		if (p->type[i] == MPS_FLUID && p->x[i] > c->centre_x + half &&
-		    p->x[i] <= c->centre_x + 3 * half && fabs(p->y[i] - c->centre_y) <= half)
-			p->v[i] += c->kick_velocity_over_u * c->u;
+	double t = clock_seconds();
+	*phase = t - *mark, *mark = t;
 }
 
-enum mps_status sim_step(struct sim *s)
+enum mps_status sim_step(struct sim *s, struct report *rep)
 {
+	const struct domain *dom = &s->dom;
 	struct particles *p = s->p;
+	struct neighbours *nb = s->nb;
+	struct workspace *w = &s->work;
+	struct counters *ctr = &s->counters;
 	struct sim_diag *d = &s->diag;
-	const double t_new = (double)(s->step + 1) * s->dt;
-	const double U = sim_inflow_velocity(s, t_new);
-	const struct op_sel fw = {MPS_MASK(MPS_FLUID) | MPS_MASK(MPS_WALL1), MPS_MASK_ACTIVE};
-	const int corrected = s->cfg.divergence == MPS_DIV_CORRECTED;
+	const long step = ctr->step + 1; /* the step being made */
+	const double U = domain_inflow_velocity(dom, (double)step * dom->dt);
+	double mark = clock_seconds();
 	enum mps_status rc;
-	double t0 = now_s(), t1;
-	s->fail_message[0] = 0;
-	s->fail_step = s->step + 1;
+	s->fail_step = step;
 
-	/* Step 0: every reorder_interval steps the particles go to cell order (sums then walk
-	 * memory in order; a developed wake has mixed them), then the neighbour lists at r^n,
-	 * cut-off re_max + skin. The step number alone decides, so a restart repeats it. The
-	 * scratch arrays of struct sim are rewritten within each step before they are read;
-	 * state kept across steps by slot lives in struct particles, or finds its slots again
-	 * by id (means.c). */
-	if (s->cfg.reorder_interval > 0 && s->step % s->cfg.reorder_interval == 0) {
-		neighbours_cell_order(s->nb, p, s->perm);
-		particles_permute(p, s->perm, s->permute_buf);
-	}
-	size_t worst = 0;
-	rc = neighbours_build(s->nb, p, &worst);
-	if (rc != MPS_OK) {
-		snprintf(s->fail_message, sizeof s->fail_message,
-			 "step %ld: particle id %lld has more than %zu neighbours within %.4g m "
-			 "(particles clustering)",
-			 s->step + 1, (long long)p->id[worst], s->nb->max_per, s->nb->cutoff);
+	if ((rc = find_neighbours(dom, p, nb, ctr->step, w, rep)) != MPS_OK) /* Step 0 */
 		return rc;
-	}
-	t1 = now_s(), d->t_neighbours = t1 - t0, t0 = t1;
-
-	/* Step 1: viscosity, prediction, piston */
-	boundary_wall_velocities(s);
-	predict(s, U);
-	t1 = now_s(), d->t_predict = t1 - t0, t0 = t1;
-
-	/* Step 2: collision */
-	d->collisions = collide(s);
-	s->collisions_total += (long)d->collisions;
-	t1 = now_s(), d->t_collision = t1 - t0, t0 = t1;
-
-	/* Steps 3-4: number density and divergence of u* at r* */
-	op_number_density(p, s->nb, s->re_n, fw, p->n);
-	op_divergence(p, s->nb, s->re_g, s->n0_g, fw, corrected, s->us, s->vs, s->div);
-	t1 = now_s(), d->t_density = t1 - t0, t0 = t1;
-
-	/* Steps 5-7: roles, source, assembly and solve (warm start from P^n) */
-	boundary_roles(s);
-	source(s);
-	struct ppe_stats st;
-	rc = ppe_solve(s->ppe, p, s->nb, s->re_l, s->coef_lap, s->role, s->src, s->cfg.p_out,
-		       s->cfg.eps_rel, p->p, &st);
-	if (rc != MPS_OK) {
-		snprintf(s->fail_message, sizeof s->fail_message,
-			 "step %ld: the direct pressure solve failed (matrix not positive definite)",
-			 s->step + 1);
-		return MPS_ERR_NUMERICAL;
-	}
-	d->n_unknowns = st.unknowns;
-	d->ppe_iterations = st.iterations;
-	d->ppe_residual = st.residual;
-	d->ppe_converged = st.converged;
-	d->t_assemble = st.assemble_s, d->t_solve = st.solve_s;
-	t0 = now_s();
-
-	/* Steps 8-10: dummy pressures, pressure gradient (minimum-pressure form by default),
-	 * correction */
-	boundary_dummy_pressure(s);
-	op_gradient(p, s->nb, s->re_g, s->n0_g,
-		    (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, p->p,
-		    s->cfg.gradient != MPS_GRAD_CORRECTED, s->cfg.gradient != MPS_GRAD_MINIMUM,
-		    s->gx, s->gy);
-	correct(s);
-	shift(s);
-	t1 = now_s(), d->t_correct = t1 - t0, t0 = t1;
-
-	/* Step 12: open boundaries */
-	rc = boundary_update(s, U);
+	phase_time(&mark, &d->t_neighbours);
+	boundary_wall_velocities(dom, p, nb, w->wall_u, w->wall_v); /* Step 1 */
+	predict(dom, p, nb, U, w, ctr);
+	phase_time(&mark, &d->t_predict);
+	d->collisions = collide(dom, p, nb, w); /* Step 2 */
+	ctr->collisions_total += (long)d->collisions;
+	phase_time(&mark, &d->t_collision);
+	op_number_density(p, nb, OP_UNIFORM(dom->re_n), fluid_and_w1, p->n); /* Steps 3-4 */
+	divergence(dom, p, nb, fluid_and_w1, w);
+	phase_time(&mark, &d->t_density);
+	rc = solve_pressure(dom, p, nb, s->ppe, step, ctr->piston_front, w, d, rep); /* 5-7 */
 	if (rc != MPS_OK)
 		return rc;
-	s->step++;
-	if (s->cfg.body != MPS_BODY_NONE)
-		forces_compute(s, &s->force);
-	kick(s);
-	if (s->cfg.inject_blowup_step > 0 && s->step == s->cfg.inject_blowup_step)
-		for (size_t i = 0; i < p->count; i++)
-			if (p->type[i] == MPS_FLUID && !p->out[i]) {
-				p->u[i] = 1e6 * s->cfg.u;
-				break;
-			}
-	/* the divergence of u^{n+1} at r^{n+1}, for the diagnostics */
-	for (size_t i = 0; i < p->count; i++)
-		if (p->type[i] == MPS_FLUID)
-			s->us[i] = p->u[i], s->vs[i] = p->v[i];
-	op_divergence(p, s->nb, s->re_g, s->n0_g,
-		      (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE}, corrected, s->us, s->vs,
-		      s->div);
-	t1 = now_s(), d->t_boundary = t1 - t0;
-
-	/* Step 13 */
-	return check_and_measure(s);
+	mark = clock_seconds(); /* assembly and solve time themselves */
+	pressure_gradient(dom, p, nb, w); /* Steps 8-9 */
+	correct(dom, p, w);               /* Step 10 */
+	shift(dom, p, nb, w);             /* Step 11 */
+	phase_time(&mark, &d->t_correct);
+	if ((rc = boundary_update(dom, p, nb, U, ctr, &s->events, rep)) != MPS_OK) /* Step 12 */
+		return rc;
+	d->escapes = s->events.escapes, d->refills = s->events.refills;
+	ctr->step = step;
+	after_step(dom, p, nb, w, step, &s->force);
+	phase_time(&mark, &d->t_boundary);
+	return check_and_measure(dom, p, w->div, &s->events, ctr, step, d, rep); /* Step 13 */
 }

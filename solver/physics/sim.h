@@ -1,38 +1,30 @@
-/* sim.h - the whole simulation state and one MPS time step.
+/* sim.h - a simulation: the owner of its parts, and one MPS time step.
  *
- * sim_step() follows the design note's Steps 0-13 in order: neighbour search, explicit
- * viscosity and prediction (piston moved here), collision, number density and divergence
- * at the predicted positions, PPE classification, assembly and solve, dummy pressures,
- * minimum-pressure gradient, correction, open-boundary bookkeeping, diagnostics. */
+ * The parts, by owner: the domain (domain.h: built once, then read-only), the particle pool
+ * (particles.h), the neighbour lists (neighbours.h) and the pressure solver (ppe.h), the
+ * step's workspace (below: scratch arrays, each named for what it holds), the counters
+ * (counters.h: what a checkpoint saves besides the particles) and what the last step
+ * measured (diagnostics, force on the body). The functions of a step take only the parts
+ * they read and write; sim_step() calls them in the design note's order, Steps 0-13:
+ * neighbour search, explicit viscosity and prediction (piston moved here), collision,
+ * number density and divergence at the predicted positions, PPE classification, assembly
+ * and solve, dummy pressures, minimum-pressure gradient, correction, shifting,
+ * open-boundary bookkeeping, diagnostics. */
 #ifndef MPS_SIM_H
 #define MPS_SIM_H
 
 #include <stddef.h>
 #include <stdint.h>
-#include <stdio.h>
+#include "base/report.h"
+#include "base/status.h"
 #include "case/config.h"
+#include "physics/boundary.h"
+#include "physics/counters.h"
+#include "physics/domain.h"
+#include "physics/forces.h"
 #include "physics/neighbours.h"
 #include "physics/particles.h"
-#include "physics/forces.h"
 #include "physics/ppe.h"
-#include "base/status.h"
-
-/* The snapped geometry on the body-aligned lattice (design note section 1). */
-struct geometry {
-	double dx;                 /* m, particle spacing l0 */
-	double offset;             /* lattice offset o (0 or 1/2) */
-	double body_half;          /* m, half the side of the body's W1 ring: D/2 - body_gap */
-	double body_gap;           /* m, how far the body's faces lie outside its W1 centres:
-				      0 (geometry.body_surface = w1) or dx/2 (half_out) */
-	double x_min, x_max;       /* m, fluid x extent: first fluid column / outlet x_exit
-				      (periodic: the period's ends) */
-	double y_wall_lo, y_wall_hi; /* m, W1 rows of the side walls (periodic: period ends) */
-	double piston_front0;      /* m, initial piston front (inflow_outflow) */
-	double band_start;         /* m, x_exit - L_D: the outlet Dirichlet band begins */
-	size_t n_col;              /* fluid particles per inflow column */
-	double *row_y;             /* n_col fluid row positions (m) */
-	size_t n_fluid0, n_wall1, n_dummy, n_pool; /* initial counts */
-};
 
 /* One step's diagnostics (written to diagnostics.csv). */
 struct sim_diag {
@@ -50,48 +42,50 @@ struct sim_diag {
 		t_correct, t_boundary; /* wall s */
 };
 
-struct sim {
-	struct config cfg;
-	struct geometry geo;
-	struct particles *p;
-	struct neighbours *nb;
-	struct box nb_box;               /* the box the cell grid covers */
-	struct ppe *ppe;
-	double re_n, re_g, re_l, re_max; /* m */
-	double n0_n, n0_g, n0_l, lambda_l; /* lattice constants (lambda in m^2) */
-	double coef_lap;                 /* 2d/(lambda_l n0_l), 1/m^2 */
-	double dt;                       /* s */
-	double dt_cfl, dt_visc;          /* s, the two limits dt was chosen from */
-	long step;                       /* steps done; t = step dt */
-	double piston_front, piston_s;   /* m: front x and offset since the last refill */
-	long escapes_total, collisions_total, refills_total;
-	int64_t next_id;                 /* id given to the next particle the inflow creates */
-	int ppe_bad_streak;              /* consecutive non-converged solves */
-	struct sim_diag diag;
-	char fail_message[512];          /* set when sim_step fails */
-	long fail_step;                  /* the step that failed (1-based step number) */
-	/* scratch, capacity each */
-	double *us, *vs, *uw, *vw, *div, *src, *gx, *gy, *du, *dv;
-	double *fvx, *fvy;               /* viscous acceleration of fluid from the body (m/s^2) */
-	struct forces force;             /* on the body after the last step */
-	uint32_t *perm;                  /* the cell-order permutation (reorder steps) */
-	void *permute_buf;               /* 8 bytes per particle, for particles_permute */
-	uint8_t *role;
-	uint32_t *qbuf;
-	size_t qcap;
+/* The step's scratch, capacity slots each. Every array is rewritten within a step before
+ * it is read; state kept across steps by slot lives in struct particles. */
+struct workspace {
+	double *u_star, *v_star;     /* m/s: u* (Step 1; walls: the velocity the divergence
+				        sees), after collisions (Step 2); at the step's end
+				        u^{n+1} of the fluid, for the closing divergence */
+	double *wall_u, *wall_v;     /* m/s: wall velocities the viscous sums see (no-slip mirror) */
+	double *visc_body_x, *visc_body_y; /* m/s^2: viscous acceleration of fluid from the body */
+	double *collision_du, *collision_dv; /* m/s: velocity change by collisions (Step 2) */
+	double *div;                 /* 1/s: div u* at r* (Step 4), then div u^{n+1} (Step 13) */
+	double *source;              /* Pa/m^2: the PPE's right-hand side b_i (Step 6) */
+	double *grad_px, *grad_py;   /* Pa/m: the pressure gradient (Step 9) */
+	double *shift_dx, *shift_dy; /* m: the shifting displacement (Step 11) */
+	double *shift_du, *shift_dv; /* m/s: the velocity's Taylor step along it (Step 11) */
+	uint8_t *role;               /* enum ppe_role of each particle (Step 5) */
+	uint32_t *perm;              /* the cell-order permutation (reorder steps) */
+	void *permute_buf;           /* 8 bytes per particle, for particles_permute */
 };
 
-/* Build the initial state from a resolved configuration. */
-enum mps_status sim_create(const struct config *cfg, struct sim **out, FILE *err) MPS_MUST_CHECK;
+struct sim {
+	struct domain dom;
+	struct particles *p;
+	struct neighbours *nb;
+	struct ppe *ppe;
+	struct workspace work;
+	struct counters counters;
+	struct boundary_events events;   /* of the last Step 12 */
+	struct sim_diag diag;
+	struct forces force;             /* on the body after the last step */
+	long fail_step;                  /* the step that failed (1-based step number) */
+};
+
+/* Build the initial state from a resolved configuration; a failure is reported in rep
+ * (the case's name, the cause). */
+enum mps_status sim_create(const struct config *cfg, struct sim **out,
+			   struct report *rep) MPS_MUST_CHECK;
 void sim_destroy(struct sim **s);
 
-/* The inflow velocity U(t) with the cosine ramp (m/s). */
-double sim_inflow_velocity(const struct sim *s, double t);
-static inline double sim_time(const struct sim *s) { return (double)s->step * s->dt; }
+static inline double sim_time(const struct sim *s) { return (double)s->counters.step * s->dom.dt; }
 
-/* Advance one step. On MPS_ERR_NUMERICAL or MPS_ERR_CAPACITY, s->fail_message names the
- * step, the particle id and the quantity. */
-enum mps_status sim_step(struct sim *s) MPS_MUST_CHECK;
+/* Advance one step. A failure (MPS_ERR_NUMERICAL, MPS_ERR_CAPACITY, MPS_ERR_SYSTEM) is
+ * reported in rep, naming the step, the particle id and the quantity; s->fail_step is the
+ * step that failed. */
+enum mps_status sim_step(struct sim *s, struct report *rep) MPS_MUST_CHECK;
 
 /* Memory in bytes held by the state (estimate from capacities). */
 size_t sim_memory_bytes(const struct sim *s);

@@ -1,0 +1,49 @@
+/* domain.c - the radii, lattice constants, time step and snapped lattice of a case (see
+ * domain.h). */
+#include "physics/domain.h"
+
+#include <math.h>
+
+#include "physics/kernel.h"
+
+enum mps_status domain_init(struct domain *dom, const struct config *cfg, struct report *rep)
+{
+	dom->cfg = *cfg;
+	const double dx = config_dx(cfg);
+	dom->re_n = cfg->re_n_over_dx * dx;
+	dom->re_g = cfg->re_g_over_dx * dx;
+	dom->re_l = cfg->re_l_over_dx * dx;
+	dom->re_max = fmax(dom->re_l, fmax(dom->re_n, dom->re_g));
+	double lam;
+	kernel_lattice_constants(dom->re_n, dx, 0, &dom->n0_n, &lam);
+	kernel_lattice_constants(dom->re_g, dx, 0, &dom->n0_g, &lam);
+	kernel_lattice_constants(dom->re_l, dx, 0, &dom->n0_l, &dom->lambda_l);
+	dom->coef_lap = 4.0 / (dom->lambda_l * dom->n0_l);
+
+	/* Time step: the advective CFL, and half the Gershgorin bound of forward-Euler
+	 * viscosity. |<lap>| <= 2 (2d/(lambda n0)) sum_j W = 8 n_i/(lambda n0), so explicit
+	 * viscosity is stable for dt <= lambda/(4 nu) while n_i <= n0; half of it leaves room
+	 * for crowding: dt_visc = lambda_l/(8 nu) (0.33 dx^2/nu at re_l = 3.1 dx, against the
+	 * lattice's exact 1.10 dx^2/nu). */
+	dom->dt_cfl = cfg->u > 0.0 ? cfg->cfl * dx / cfg->u : HUGE_VAL;
+	dom->dt_visc = dom->lambda_l / (8.0 * cfg->nu);
+	dom->dt = cfg->dt > 0.0 ? cfg->dt : fmin(dom->dt_cfl, dom->dt_visc);
+
+	enum mps_status rc = lattice_snap(cfg, dom->re_max, &dom->geo, &dom->lattice, &dom->box, rep);
+	if (rc != MPS_OK)
+		lattice_free(&dom->geo);
+	return rc;
+}
+
+void domain_free(struct domain *dom)
+{
+	lattice_free(&dom->geo);
+}
+
+double domain_inflow_velocity(const struct domain *dom, double t)
+{
+	const double tr = dom->cfg.ramp_time, U = dom->cfg.u;
+	if (tr > 0.0 && t < tr)
+		return U * 0.5 * (1.0 - cos(3.141592653589793 * t / tr));
+	return U;
+}

@@ -1,0 +1,59 @@
+/* lattice.h - the body-aligned lattice: the domain snapped to it, and the initial particle
+ * layout on it (design note section 1).
+ *
+ * Nodes at x_c + (i + o) dx, y_c + (j + o) dx with o = 1/2 for odd D/dx and 0 for even (or
+ * the reverse with body_surface = half_out), so that the body's faces (or its W1 ring) lie
+ * on lattice lines. Side-wall W1 rows and the initial piston front snap to the nearest
+ * lattice line at or outside their nominal position; the outlet x_exit = length is only a
+ * threshold. Periodic directions hold round(L/dx) lattice lines, the period then being that
+ * many spacings. */
+#ifndef MPS_LATTICE_H
+#define MPS_LATTICE_H
+
+#include <stddef.h>
+#include "base/report.h"
+#include "base/status.h"
+#include "case/config.h"
+#include "physics/neighbours.h"
+#include "physics/particles.h"
+
+/* The snapped geometry on the body-aligned lattice (design note section 1). */
+struct geometry {
+	double dx;                 /* m, particle spacing l0 */
+	double offset;             /* lattice offset o (0 or 1/2) */
+	double body_half;          /* m, half the side of the body's W1 ring: D/2 - body_gap */
+	double body_gap;           /* m, how far the body's faces lie outside its W1 centres:
+				      0 (geometry.body_surface = w1) or dx/2 (half_out) */
+	double x_min, x_max;       /* m, fluid x extent: first fluid column / outlet x_exit
+				      (periodic: the period's ends) */
+	double y_wall_lo, y_wall_hi; /* m, W1 rows of the side walls (periodic: period ends) */
+	double piston_front0;      /* m, initial piston front (inflow_outflow) */
+	double band_start;         /* m, x_exit - L_D: the outlet Dirichlet band begins */
+	size_t n_col;              /* fluid particles per inflow column */
+	double *row_y;             /* n_col fluid row positions (m) */
+	size_t n_fluid0, n_wall1, n_dummy, n_pool; /* initial counts */
+};
+
+/* Lattice index ranges of the initial layout. */
+struct layout {
+	long c0, c1;     /* fluid columns */
+	long r0, r1;     /* fluid rows */
+	long pf;         /* piston front column (inflow_outflow) */
+	long w0, w1;     /* side-wall columns */
+	int walls_y, inflow;
+};
+
+/* Snap the case to the lattice: geometry (row_y allocated; free with lattice_free), the
+ * index ranges, the box the cell grid covers, and the initial particle counts (n_pool
+ * included). margin_radius (m): how far the side walls reach past the fluid columns. */
+enum mps_status lattice_snap(const struct config *c, double margin_radius, struct geometry *g,
+			     struct layout *l, struct box *box, struct report *rep) MPS_MUST_CHECK;
+void lattice_free(struct geometry *g);
+
+/* Create the particle pool (the layout and the ghost pool, capacity exactly that) and lay
+ * out fluid, walls and piston at rest; positions, types, wall normals and depths. */
+enum mps_status lattice_populate(const struct config *c, const struct geometry *g,
+				 const struct layout *l, const struct box *box,
+				 struct particles **out, struct report *rep) MPS_MUST_CHECK;
+
+#endif
