@@ -14,33 +14,13 @@
 #include "case/real_text.h"
 #include "physics/sim.h"
 
-/* sim_create reports to a FILE: its message is taken from a memory stream and passed on. */
-static enum mps_status lattice(const struct config *cfg, struct sim **s, struct report *rep)
-{
-	char *text = NULL;
-	size_t len = 0;
-	FILE *f = open_memstream(&text, &len);
-	if (!f)
-		return report_fail(rep, MPS_ERR_SYSTEM, "check: cannot open a memory stream");
-	enum mps_status rc = sim_create(cfg, s, f);
-	fclose(f);
-	while (len > 0 && text[len - 1] == '\n')
-		text[--len] = '\0';
-	if (rc != MPS_OK)
-		report_fail(rep, rc, "%s", text);
-	else if (len > 0)
-		report_note(rep, "%s", text);
-	free(text);
-	return rc;
-}
-
 enum mps_status check_case(const struct config *cfg, FILE *out, struct report *rep)
 {
 	struct sim *s = NULL;
-	enum mps_status rc = lattice(cfg, &s, rep);
+	enum mps_status rc = sim_create(cfg, &s, rep);
 	if (rc != MPS_OK)
 		return rc;
-	const struct geometry *g = &s->geo;
+	const struct geometry *g = &s->dom.geo;
 	const double du = cfg->d / cfg->u, dx = g->dx;
 	/* a few ulps of the domain size */
 	const double tol = 4.0 * DBL_EPSILON * fmax(cfg->length, cfg->height);
@@ -70,16 +50,16 @@ enum mps_status check_case(const struct config *cfg, FILE *out, struct report *r
 	fprintf(out, "\n; particles\n;   fluid %zu, wall W1 %zu, dummy WD %zu, ghost pool %zu, "
 		     "capacity %zu\n", g->n_fluid0, g->n_wall1, g->n_dummy, g->n_pool, s->p->capacity);
 	fprintf(out, ";   n0 = %.6f (re_n), %.6f (re_g), %.6f (re_l); lambda_l = %.6f dx^2\n",
-		s->n0_n, s->n0_g, s->n0_l, s->lambda_l / (dx * dx));
+		s->dom.n0_n, s->dom.n0_g, s->dom.n0_l, s->dom.lambda_l / (dx * dx));
 	fprintf(out, ";   memory estimate %.1f MB\n", (double)sim_memory_bytes(s) / 1e6);
-	long steps = config_total_steps(cfg, s->dt);
+	long steps = config_total_steps(cfg, s->dom.dt);
 	fprintf(out, "\n; time\n;   dt from CFL %.6g s, viscous limit %.6g s, %s dt = %.9g s = "
 		     "%.6g D/U\n",
-		s->dt_cfl, s->dt_visc, cfg->dt > 0.0 ? "set" : "chosen", s->dt, s->dt / du);
+		s->dom.dt_cfl, s->dom.dt_visc, cfg->dt > 0.0 ? "set" : "chosen", s->dom.dt, s->dom.dt / du);
 	fprintf(out, ";   t_end = %.9g s = %.4g D/U: %ld steps; Re = %.6g\n", cfg->t_end,
 		cfg->t_end / du, steps, config_re(cfg));
-	long se = config_every_steps(cfg->snapshot_interval, s->dt);
-	long ce = config_every_steps(cfg->checkpoint_interval, s->dt);
+	long se = config_every_steps(cfg->snapshot_interval, s->dom.dt);
+	long ce = config_every_steps(cfg->checkpoint_interval, s->dom.dt);
 	size_t active = s->p->capacity - g->n_pool;
 	double snap_bytes = (double)active * 91.0 + 4096.0;
 	long nsnap = se ? steps / se + 1 : 0;
@@ -92,7 +72,7 @@ enum mps_status check_case(const struct config *cfg, FILE *out, struct report *r
 		(double)steps * 230.0 / 1e6);
 	for (int k = 0; k < cfg->n_pipelines; k++) {
 		const struct config_pipeline *pl = &cfg->pipelines[k];
-		long pe = config_every_steps(pl->interval, s->dt);
+		long pe = config_every_steps(pl->interval, s->dom.dt);
 		fprintf(out, ";   in-situ pipeline '%s' every %ld steps (%ld calls): %s\n", pl->name,
 			pe, steps / pe + 1, pl->script_path);
 	}

@@ -45,17 +45,18 @@ static long total_steps(const struct config *c, double dt)
 	return (long)ceil(c->t_end / dt - 1e-9);
 }
 
-/* The one place a simulation is created and advanced (the physics reports its own
- * failures through r once sim_create and sim_step take it). */
+/* The one place a simulation is created and advanced. A step's failure names the step and
+ * the particle; it is reported once, with the program's name in front. */
 static enum mps_status sim_start(const struct config *cfg, struct sim **s, struct report *r)
 {
-	return sim_create(cfg, s, r->sink);
+	return sim_create(cfg, s, r);
 }
 
 static enum mps_status sim_advance(struct sim *s, struct report *r)
 {
-	enum mps_status rc = sim_step(s);
-	return rc == MPS_OK ? rc : report_fail(r, rc, "mpsflow: %s", s->fail_message);
+	struct report step = report_to(NULL);
+	enum mps_status rc = sim_step(s, &step);
+	return rc == MPS_OK ? rc : report_fail(r, rc, "mpsflow: %s", step.last);
 }
 
 struct run {
@@ -105,12 +106,12 @@ static void progress(const struct run *u, int final)
 	const struct sim *s = u->s;
 	const int tty = isatty(fileno(f));
 	double el = clock_seconds() - u->t0;
-	double rate = el > 0.0 ? (double)(s->step - u->step0) / el : 0.0;
-	double eta = rate > 0.0 ? (double)(u->stop - s->step) / rate : 0.0;
-	double du = s->cfg.d / s->cfg.u;
+	double rate = el > 0.0 ? (double)(s->counters.step - u->step0) / el : 0.0;
+	double eta = rate > 0.0 ? (double)(u->stop - s->counters.step) / rate : 0.0;
+	double du = s->dom.cfg.d / s->dom.cfg.u;
 	fprintf(f, "%st = %.4g s (%.3f D/U)  step %ld/%ld  %.1f steps/s  ETA %.0f s  "
 		   "PPE %d it  fluid %zu%s",
-		tty ? "\r" : "", sim_time(s), sim_time(s) / du, s->step, u->stop, rate, eta,
+		tty ? "\r" : "", sim_time(s), sim_time(s) / du, s->counters.step, u->stop, rate, eta,
 		s->diag.ppe_iterations, s->diag.n_fluid, tty && !final ? "   " : "\n");
 	fflush(f);
 }
@@ -133,10 +134,10 @@ static enum mps_status insitu_start(struct run *u)
 		else
 			snprintf(origin[k], sizeof origin[k], "--catalyst %s", pl->script);
 		specs[k] = (struct catalyst_spec){ .name = pl->name, .script = pl->script_path,
-						   .every = every(pl->interval, s->dt),
+						   .every = every(pl->interval, s->dom.dt),
 						   .origin = origin[k] };
 	}
-	const struct catalyst_case info = { .dx = s->geo.dx, .d = c->d, .u_ref = c->u,
+	const struct catalyst_case info = { .dx = s->dom.geo.dx, .d = c->d, .u_ref = c->u,
 					    .centre_x = c->centre_x, .centre_y = c->centre_y,
 					    .length = c->length, .height = c->height,
 					    .body = c->body == MPS_BODY_SQUARE };
@@ -152,11 +153,11 @@ static enum mps_status insitu_step(struct run *u)
 	struct sim *s = u->s;
 	if (!u->cat)
 		return MPS_OK;
-	enum mps_status rc = catalyst_execute(u->cat, s->step, sim_time(s), s->p, &failed, u->r);
-	if (rc == MPS_OK && failed && s->cfg.catalyst_on_error == MPS_CATALYST_STOP) {
+	enum mps_status rc = catalyst_execute(u->cat, s->counters.step, sim_time(s), s->p, &failed, u->r);
+	if (rc == MPS_OK && failed && s->dom.cfg.catalyst_on_error == MPS_CATALYST_STOP) {
 		u->insitu_stop = 1;
 		rc = report_fail(u->r, MPS_ERR_INPUT, "mpsflow: a Catalyst pipeline failed at step "
-				 "%ld (catalyst.on_error = stop)", s->step);
+				 "%ld (catalyst.on_error = stop)", s->counters.step);
 	}
 	return rc;
 }
@@ -200,18 +201,18 @@ static void insitu_summary(struct summary *j, const struct catalyst *cat,
 static enum mps_status summarise(const struct run *u, enum mps_status rc, double wall)
 {
 	const struct sim *s = u->s;
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const struct run_options *o = u->o;
 	const double du = c->d / c->u;
-	const long steps_here = s->step - u->step0;
+	const long steps_here = s->counters.step - u->step0;
 	struct summary j;
 	summary_init(&j);
 	summary_str(&j, "case", c->name);
 	summary_num(&j, "re", config_re(c));
 	summary_num(&j, "d_over_dx", c->d_over_dx);
-	summary_num(&j, "dt_s", s->dt);
-	summary_num(&j, "dt_over_d_u", s->dt / du);
-	summary_int(&j, "steps", s->step);
+	summary_num(&j, "dt_s", s->dom.dt);
+	summary_num(&j, "dt_over_d_u", s->dom.dt / du);
+	summary_int(&j, "steps", s->counters.step);
 	summary_num(&j, "t_end_s", sim_time(s));
 	summary_num(&j, "t_end_over_d_u", sim_time(s) / du);
 	summary_num(&j, "wall_s", wall);
@@ -228,12 +229,12 @@ static enum mps_status summarise(const struct run *u, enum mps_status rc, double
 	summary_num(&j, "steps_per_s", wall > 0.0 ? (double)steps_here / wall : 0.0);
 	summary_int(&j, "particles_capacity", (long long)s->p->capacity);
 	summary_int(&j, "fluid_final", (long long)s->diag.n_fluid);
-	summary_int(&j, "inflow_column", (long long)s->geo.n_col);
+	summary_int(&j, "inflow_column", (long long)s->dom.geo.n_col);
 	summary_num(&j, "nd_dev_mean_final", s->diag.nd_dev_mean);
 	summary_num(&j, "ppe_iterations_mean",
 		    steps_here ? u->ppe_sum / (double)steps_here : 0.0);
-	summary_int(&j, "collisions_total", s->collisions_total);
-	summary_int(&j, "escapes_total", s->escapes_total);
+	summary_int(&j, "collisions_total", s->counters.collisions_total);
+	summary_int(&j, "escapes_total", s->counters.escapes_total);
 	if (u->cat)
 		insitu_summary(&j, u->cat, c, clock_seconds() - u->t_insitu0);
 	return output_summary(u->out, &j, u->r);
@@ -275,7 +276,7 @@ static enum mps_status start_state(struct run *u, int64_t **snaps, size_t *n_sna
 		report_note(u->r, "mpsflow: started from %s at t = %.6g s = %.4g D/U (step %ld): "
 			    "fluid u, v, P from a linear fit at %zu particles, Shepard %zu, "
 			    "nearest %zu, none %zu",
-			    o->init_from, sim_time(s), sim_time(s) * u->cfg->u / u->cfg->d, s->step,
+			    o->init_from, sim_time(s), sim_time(s) * u->cfg->u / u->cfg->d, s->counters.step,
 			    rn.linear, rn.shepard, rn.nearest, rn.empty);
 	}
 	return rc;
@@ -300,17 +301,17 @@ static enum mps_status run_start(struct run *u)
 	if (rc == MPS_OK)
 		rc = insitu_start(u);
 	const struct output_setup setup = {
-		.dir = u->dir, .cfg = cfg, .resume_step = u->o->restart ? u->s->step : -1,
-		.snapshot_every = every(cfg->snapshot_interval, u->s->dt),
+		.dir = u->dir, .cfg = cfg, .resume_step = u->o->restart ? u->s->counters.step : -1,
+		.snapshot_every = every(cfg->snapshot_interval, u->s->dom.dt),
 		.forces = cfg->body != MPS_BODY_NONE, .fail_write = u->o->fail_write};
 	if (rc == MPS_OK)
 		rc = output_open(&setup, u->s, snaps, n_snap, &u->out, u->r);
 	else
 		free(snaps);
-	u->ckpt_every = every(cfg->checkpoint_interval, u->s->dt);
-	u->stop = total_steps(cfg, u->s->dt);
-	if (u->o->max_steps >= 0 && u->s->step + u->o->max_steps < u->stop)
-		u->stop = u->s->step + u->o->max_steps;
+	u->ckpt_every = every(cfg->checkpoint_interval, u->s->dom.dt);
+	u->stop = total_steps(cfg, u->s->dom.dt);
+	if (u->o->max_steps >= 0 && u->s->counters.step + u->o->max_steps < u->stop)
+		u->stop = u->s->counters.step + u->o->max_steps;
 	return rc;
 }
 
@@ -323,9 +324,9 @@ static enum mps_status interrupted(struct run *u)
 	if (u->o->progress && !u->o->quiet && isatty(fileno(u->o->progress)))
 		fputc('\n', u->o->progress);
 	report_note(u->r, "mpsflow: signal %d: checkpoint written to %s/checkpoint.bin at step %ld",
-		    (int)stop_signal, u->dir, u->s->step);
+		    (int)stop_signal, u->dir, u->s->counters.step);
 	snprintf(u->message, sizeof u->message, "stopped by signal %d at step %ld",
-		 (int)stop_signal, u->s->step);
+		 (int)stop_signal, u->s->counters.step);
 	return MPS_ERR_INTERRUPTED;
 }
 
@@ -350,22 +351,22 @@ static enum mps_status run_loop(struct run *u)
 	const double print_every = u->o->progress && isatty(fileno(u->o->progress))
 					   ? 0.5 : u->cfg->progress_interval;
 	u->t0 = clock_seconds();
-	u->step0 = s->step;
+	u->step0 = s->counters.step;
 	double last_print = u->t0;
 	if (!u->o->restart)
 		rc = insitu_step(u);
-	while (rc == MPS_OK && s->step < u->stop) {
+	while (rc == MPS_OK && s->counters.step < u->stop) {
 		if ((rc = sim_advance(s, u->r)) != MPS_OK) {
 			keep_message(u);
 			output_failure_state(u->out, s->p, s->fail_step,
-						   (double)s->fail_step * s->dt, u->r);
+						   (double)s->fail_step * s->dom.dt, u->r);
 			break;
 		}
 		u->ppe_sum += s->diag.ppe_iterations;
 		means_sample(u->means, s);
 		if ((rc = output_step(u->out, s, u->r)) != MPS_OK || (rc = insitu_step(u)) != MPS_OK)
 			break;
-		if (u->ckpt_every && s->step % u->ckpt_every == 0 && (rc = save_state(u)) != MPS_OK)
+		if (u->ckpt_every && s->counters.step % u->ckpt_every == 0 && (rc = save_state(u)) != MPS_OK)
 			break;
 		double now = clock_seconds();
 		if (now - last_print >= print_every) {
@@ -393,7 +394,7 @@ static enum mps_status run_finish(struct run *u, enum mps_status rc)
 			keep_message(u);
 	} else if (u->insitu_stop && save_state(u) == MPS_OK) {
 		report_note(u->r, "mpsflow: checkpoint written to %s/checkpoint.bin at step %ld",
-			    u->dir, u->s->step);
+			    u->dir, u->s->counters.step);
 	}
 	progress(u, 1);
 	catalyst_finalize(u->cat);

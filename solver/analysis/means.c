@@ -230,7 +230,7 @@ static void layout_state(struct means *m)
 
 enum mps_status means_create(const struct sim *s, struct means **out, struct report *r)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const struct particles *p = s->p;
 	const double dx = config_dx(c), h = c->means_dx;
 	*out = NULL;
@@ -243,12 +243,12 @@ enum mps_status means_create(const struct sim *s, struct means **out, struct rep
 			c->name, h, c->means_x_min, c->means_x_max, c->means_y_min, c->means_y_max);
 	}
 	const double radius = c->means_radius_over_dx * dx;
-	if (radius > s->re_max * (1.0 + 1e-12)) {
+	if (radius > s->dom.re_max * (1.0 + 1e-12)) {
 		return report_fail(
 			r, MPS_ERR_INPUT,
 			"%s: means: means.radius_over_dx = %.6g exceeds the neighbour lists' reach "
 			"%.6g (the largest of mps.re_n/re_g/re_l_over_dx) (allowed: <= %.6g)",
-			c->name, c->means_radius_over_dx, s->re_max / dx, s->re_max / dx);
+			c->name, c->means_radius_over_dx, s->dom.re_max / dx, s->dom.re_max / dx);
 	}
 	const double fx = (c->means_x_max - c->means_x_min) / h;
 	const double fy = (c->means_y_max - c->means_y_min) / h;
@@ -312,7 +312,7 @@ enum mps_status means_create(const struct sim *s, struct means **out, struct rep
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_WALL1 || p->wall[i] != MPS_WALL_BODY)
 			continue;
-		classify(p->x[i], p->y[i], c->centre_x, c->centre_y, 2.0 * s->geo.body_half, eps,
+		classify(p->x[i], p->y[i], c->centre_x, c->centre_y, 2.0 * s->dom.geo.body_half, eps,
 			 &keys[k].face, &keys[k].arc);
 		keys[k].id = p->id[i], keys[k].slot = i;
 		k++;
@@ -337,10 +337,10 @@ enum mps_status means_create(const struct sim *s, struct means **out, struct rep
 
 void means_sample(struct means *m, const struct sim *s)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const double t = sim_time(s);
-	if (c->means_every < 1 || s->step % c->means_every != 0 ||
-	    t < c->means_start - 1e-9 * s->dt || s->step == m->hdr->last_step)
+	if (c->means_every < 1 || s->counters.step % c->means_every != 0 ||
+	    t < c->means_start - 1e-9 * s->dom.dt || s->counters.step == m->hdr->last_step)
 		return;
 	const struct particles *p = s->p;
 	const struct neighbours *nb = s->nb;
@@ -373,7 +373,7 @@ void means_sample(struct means *m, const struct sim *s)
 				if (p->type[jj] != MPS_FLUID)
 					continue;
 				double ox, oy;
-				box_sep(&nb->box, p->x[jj] - x, p->y[jj] - y, &ox, &oy);
+				neighbours_separation(nb, p->x[jj] - x, p->y[jj] - y, &ox, &oy);
 				const double w = kernel_w(sqrt(ox * ox + oy * oy), re);
 				sw += w, su += w * p->u[jj], sv += w * p->v[jj], sp += w * p->p[jj];
 			}
@@ -403,7 +403,7 @@ void means_sample(struct means *m, const struct sim *s)
 		hd->t_first = t;
 	hd->t_last = t;
 	hd->n_samples++;
-	hd->last_step = s->step;
+	hd->last_step = s->counters.step;
 	hd->dropped += dropped;
 }
 
@@ -596,7 +596,7 @@ static enum mps_status csv_write(struct csv *t, struct output *o, const char *na
 static enum mps_status write_surface(const struct means *m, const struct sim *s,
 				     struct output *o, struct report *r)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const double q = 0.5 * c->rho * c->u * c->u; /* Pa, dynamic pressure */
 	struct csv t = {NULL, 0, 0, false};
 	csv_add(&t,
@@ -610,7 +610,7 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 		"front-lower corner; a corner belongs to the face that begins there\n"
 		"id,x_m,y_m,face,arc_over_d,p_mean_pa,cp_mean,samples\n",
 		c->p_out, c->rho, c->u, m->hdr->t_first, m->hdr->t_last,
-		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d, s->geo.body_half);
+		(long long)m->hdr->n_samples, c->centre_x, c->centre_y, c->d, s->dom.geo.body_half);
 	for (size_t i = 0; i < m->ns; i++) {
 		struct means_surface_point pt;
 		means_surface_at(m, i, &pt);
@@ -627,7 +627,7 @@ static enum mps_status write_surface(const struct means *m, const struct sim *s,
 static enum mps_status write_centreline(const struct means *m, const struct sim *s,
 					struct output *o, struct report *r)
 {
-	const struct config *c = &s->cfg;
+	const struct config *c = &s->dom.cfg;
 	const double fy = (c->centre_y - m->y0) / m->h;
 	struct csv t = {NULL, 0, 0, false};
 	if (m->ny < 2 || fy < 0.0 || fy > (double)(m->ny - 1)) {
@@ -664,7 +664,7 @@ enum mps_status means_write(const struct means *m, const struct sim *s, struct o
 	enum mps_status st = write_grid(m, o, r);
 	if (st == MPS_OK)
 		st = write_surface(m, s, o, r);
-	if (st == MPS_OK && s->cfg.body != MPS_BODY_NONE)
+	if (st == MPS_OK && s->dom.cfg.body != MPS_BODY_NONE)
 		st = write_centreline(m, s, o, r);
 	if (st == MPS_OK && m->hdr->dropped > 0)
 		report_note(r, "%s: means: %lld probe samples dropped (more than %zu particles "

@@ -186,11 +186,11 @@ static enum mps_status write_index(struct output *o, struct report *r)
 static enum mps_status snapshot(struct output *o, const struct sim *s, struct report *r)
 {
 	char name[64], path[PATH_CAP];
-	snprintf(name, sizeof name, "snapshots/s_%08ld.hdf", s->step);
+	snprintf(name, sizeof name, "snapshots/s_%08ld.hdf", s->counters.step);
 	join(path, sizeof path, o->dir, name);
 	if (fault_due(&o->fault, name))
 		return injected(o, path, r);
-	enum mps_status rc = io_write_snapshot(path, s->p, sim_time(s), s->step, r);
+	enum mps_status rc = io_write_snapshot(path, s->p, sim_time(s), s->counters.step, r);
 	if (rc != MPS_OK)
 		return rc;
 	if (o->n_snap == o->cap_snap) {
@@ -201,7 +201,7 @@ static enum mps_status snapshot(struct output *o, const struct sim *s, struct re
 					   "index", path);
 		o->snap_steps = b, o->cap_snap = cap;
 	}
-	o->snap_steps[o->n_snap++] = s->step;
+	o->snap_steps[o->n_snap++] = s->counters.step;
 	return write_index(o, r);
 }
 
@@ -238,7 +238,7 @@ enum mps_status output_open(const struct output_setup *setup, const struct sim *
 	snprintf(o->dir, sizeof o->dir, "%s", setup->dir);
 	snprintf(o->fault_spec, sizeof o->fault_spec, "%s",
 		 setup->fail_write ? setup->fail_write : "");
-	o->dt = s->dt;
+	o->dt = s->dom.dt;
 	o->snapshot_every = setup->snapshot_every;
 	o->snap_steps = snap_steps, o->n_snap = o->cap_snap = n_snap;
 	const bool resume = setup->resume_step >= 0;
@@ -291,11 +291,11 @@ enum mps_status output_step(struct output *o, const struct sim *s, struct report
 		if (fault_due(&o->fault, o->forces.name))
 			return injected(o, o->forces.path, r);
 		errno = 0;
-		forces_row(o->forces.f, s->step, sim_time(s), &s->force);
+		forces_row(o->forces.f, s->counters.step, sim_time(s), &s->force);
 		if ((rc = stream_row_done(&o->forces, r)) != MPS_OK)
 			return rc;
 	}
-	if (o->snapshot_every && s->step % o->snapshot_every == 0)
+	if (o->snapshot_every && s->counters.step % o->snapshot_every == 0)
 		rc = snapshot(o, s, r);
 	return rc;
 }
