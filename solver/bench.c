@@ -1,6 +1,6 @@
 /* bench.c - `mpsflow bench`: time the step phase by phase, write nothing.
  *
- * The phases are the wall times sim_step records in struct sim_diag (design note Steps
+ * The phases are the wall times sim_step records in struct sim_diag (docs/method.md Steps
  * 0-13, docs/architecture.md), averaged over the timed steps. The step itself is timed
  * here around sim_step, and what no phase covers (PPE roles and source, the failure checks
  * of Step 13) is the row "other", so the shares add up to 1. Output and in-situ rows are 0:

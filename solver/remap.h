@@ -1,10 +1,10 @@
 /* remap.h - start a run from another run's state at a different resolution.
  *
- * A developed wake takes 60-100 D/U to grow from rest, most of a run at D/dx = 25 (issue 6's
- * compute plan). Its periodic state does not depend on how it was reached, so a fine run may
- * start from a coarse run's checkpoint: the fine lattice of the case (sim_create, as from
- * rest), at the step nearest the checkpoint's time, with u, v and P interpolated from the
- * checkpoint's fluid particles. The first pressure solve projects what the interpolation
+ * A developed wake takes 60-100 D/U to grow from rest, most of a run at D/dx = 25. Its
+ * periodic state does not depend on how it was reached, so a fine run may start from a
+ * coarse run's checkpoint: the fine lattice of the case (sim_create, as from rest), at the
+ * step nearest the checkpoint's time, with u, v and P interpolated from the checkpoint's
+ * fluid particles. The first pressure solve projects what the interpolation
  * left divergent; the adjustment that follows is a transient like any other, which the
  * averaging rule discards (docs/statistics.md).
  *

@@ -32,18 +32,6 @@
 static volatile sig_atomic_t stop_signal;
 static void on_signal(int sig) { stop_signal = sig; }
 
-static long every(double interval, double dt)
-{
-	if (interval <= 0.0)
-		return 0;
-	long k = lround(interval / dt);
-	return k < 1 ? 1 : k;
-}
-
-static long total_steps(const struct config *c, double dt)
-{
-	return (long)ceil(c->t_end / dt - 1e-9);
-}
 
 /* The one place a simulation is created and advanced. A step's failure names the step and
  * the particle; it is reported once, with the program's name in front. */
@@ -134,7 +122,7 @@ static enum mps_status insitu_start(struct run *u)
 		else
 			snprintf(origin[k], sizeof origin[k], "--catalyst %s", pl->script);
 		specs[k] = (struct catalyst_spec){ .name = pl->name, .script = pl->script_path,
-						   .every = every(pl->interval, s->dom.dt),
+						   .every = config_every_steps(pl->interval, s->dom.dt),
 						   .origin = origin[k] };
 	}
 	const struct catalyst_case info = { .dx = s->dom.geo.dx, .d = c->d, .u_ref = c->u,
@@ -302,14 +290,14 @@ static enum mps_status run_start(struct run *u)
 		rc = insitu_start(u);
 	const struct output_setup setup = {
 		.dir = u->dir, .cfg = cfg, .resume_step = u->o->restart ? u->s->counters.step : -1,
-		.snapshot_every = every(cfg->snapshot_interval, u->s->dom.dt),
+		.snapshot_every = config_every_steps(cfg->snapshot_interval, u->s->dom.dt),
 		.forces = cfg->body != MPS_BODY_NONE, .fail_write = u->o->fail_write};
 	if (rc == MPS_OK)
 		rc = output_open(&setup, u->s, snaps, n_snap, &u->out, u->r);
 	else
 		free(snaps);
-	u->ckpt_every = every(cfg->checkpoint_interval, u->s->dom.dt);
-	u->stop = total_steps(cfg, u->s->dom.dt);
+	u->ckpt_every = config_every_steps(cfg->checkpoint_interval, u->s->dom.dt);
+	u->stop = config_total_steps(cfg, u->s->dom.dt);
 	if (u->o->max_steps >= 0 && u->s->counters.step + u->o->max_steps < u->stop)
 		u->stop = u->s->counters.step + u->o->max_steps;
 	return rc;

@@ -81,3 +81,8 @@ set_tests_properties(reference_runs PROPERTIES LABELS integration TIMEOUT 1200)
 # (main -> run/bench/remap -> analysis -> io -> physics -> case -> base).
 add_test(NAME check_layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(check_layers PROPERTIES LABELS unit)
+# Code, scripts and docs say what the code is, not how it came about: no issue numbers,
+# names of stretches of work or citations of a note outside the repository
+# (tests/check_words.sh keeps the word list; the two records are exempt).
+add_test(NAME check_words COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_words.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(check_words PROPERTIES LABELS unit)

@@ -4,7 +4,7 @@
 # report, never a timing value:
 #   - exit 0, nothing written in the working folder;
 #   - the phase table has every row; the last line is one JSON object (python3 json.loads)
-#     with the keys issue 4 asks for;
+#     with the keys docs/benchmarks.md reads;
 #   - particles = the fluid count `mpsflow check` reports, steps = --steps, warm-up = --warmup;
 #   - the phase shares sum to 1 within 1e-6 (they are fractions of the same measured wall);
 #   - d_over_u_s = d/u of the resolved case (check's config, printed to 17 digits) to 1e-12,

@@ -6,6 +6,7 @@
 #   - a solver file other than physics/neighbours.[ch] names the neighbour-list primitives
 #     (neighbours_of, neighbours_span, box_sep): every pair loop goes through the one
 #     iterator, NEIGHBOURS_PAIRS in physics/neighbours.h;
+#   - a file in physics/ uses a stdio stream (physics knows nothing of files);
 #   - a solver file includes a header of a layer above its own. The order, top down:
 #     main.c -> run/bench/remap/check -> analysis -> io -> physics -> case -> base
 #     (so physics/ includes no io/, analysis/ or top-level header).
@@ -21,7 +22,13 @@ while IFS= read -r hit; do
 done < <(grep -rnwE 'neighbours_of|neighbours_span|box_sep' --include='*.c' --include='*.h' . |
 	 grep -vE '^\./physics/neighbours\.[ch]:' || true)
 
-# 2. includes point down the layers only
+# 2. physics knows nothing of files: no stdio stream, no open or write of a file
+while IFS= read -r hit; do
+	echo "check_layers: file I/O in physics/: $hit"
+	bad=1
+done < <(grep -rnwE 'FILE|fopen|fprintf|fputs|fwrite|fclose|open_memstream' physics || true)
+
+# 3. includes point down the layers only
 layer_of_dir() {
 	case $1 in
 	base) echo 0 ;; case) echo 1 ;; physics) echo 2 ;; io) echo 3 ;; analysis) echo 4 ;;

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """check_regression.py - a short coarse run's forces against the committed reference
-(tests/reference/regression-forces.csv, produced before the performance work; its first
-line names the commit and the command).
+(tests/reference/regression-forces.csv, produced with the code of e91ea88's parent, before the
+step was made faster; its first line names the commit and the command).
 
 usage: check_regression.py REFERENCE RUN_DIR PPE_TOL
 

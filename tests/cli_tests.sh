@@ -17,14 +17,14 @@
 #   blowup     an injected velocity blow-up stops with exit 3 naming step and particle id;
 #              earlier snapshots are kept
 #   check      `check` prints the snapped extents and counts of the paper's D/dx = 25 channel
-#              (design note section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
+#              (docs/method.md section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
 #              625 x 300 fluid); `check --keys` lists every key
 #   paraview   pvpython opens a run's particles.hdf.series (tests/pv_check_output.py)
 #   shedding   the coarse Re = 200 square sheds (tests/check_wake.py shedding): a shortened
 #              domain (16 D x 8 D, body at (5 D, 4 D), blockage 1/8), D/dx = 8, CFL 0.2,
 #              60 D/U with the standard kick at 5 D/U
 #   regression 40 steps of the shortened cylinder case (default PPE solver) against
-#              tests/reference/regression-forces.csv (made before the performance work),
+#              tests/reference/regression-forces.csv (made before the step was made faster),
 #              within 20 ppe_tol max|Cd| (tests/check_regression.py)
 #   steady     its Re = 40 twin, the same domain, length and kick, settles (check_wake.py
 #              steady); both check the summary that `mpsflow summarize` rewrites

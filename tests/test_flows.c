@@ -3,15 +3,15 @@
  * Poiseuille: periodic in x, no-slip walls at the W1 rows y = 0 and H, driven by a body
  * force g. The steady profile is u(y) = g y (H - y) / (2 nu). Run for 0.8 H^2/nu (the slowest
  * mode has decayed to exp(-0.8 pi^2) = 4e-4 of its start); the mean u of each fluid row must
- * lie within 2 % of u_max of the parabola (design note section 8, test 6).
+ * lie within 2 % of u_max of the parabola (docs/method.md section 8, test 6).
  *
  * Taylor-Green: u = U sin(kx) cos(ky), v = -U cos(kx) sin(ky) in a periodic box of side L,
  * k = 2 pi/L. The kinetic energy decays as exp(-4 nu k^2 t); the rate fitted by least
  * squares to ln KE over half the e-folding time of KE must be within 5 % of 4 nu k^2
- * (design note section 8, test 7). At U L/nu = 10, where the decay is viscous and the test
- * checks viscosity, projection and the periodic machinery. At U L/nu = 100 (the design
- * note's suggestion) the scheme dissipates 8-21 % too much at D/dx = 100-25, an O(dx)
- * error of the projection (docs/validation.md records it): a limit of the method, not
+ * (docs/method.md section 8, test 7). At U L/nu = 10, where the decay is viscous and the test
+ * checks viscosity, projection and the periodic machinery. At U L/nu = 100 (docs/method.md
+ * section 8, test 7) the fitted decay rate is 15.6-42.4 % too high at 100-25 particles across
+ * L, an error of the projection falling like dx^0.75 (docs/validation.md records it): a limit of the method, not
  * gated here. */
 #include <math.h>
 #include <stdlib.h>

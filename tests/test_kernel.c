@@ -1,7 +1,7 @@
 /* test_kernel.c - the MPS weight function and its lattice constants (solver/kernel.h).
  *
  * Checked against:
- *  - the table of design note section 1 (n0, lambda/l0^2, 2d/lambda for the Zhang-Wan and the
+ *  - the table of docs/method.md section 1 (n0, lambda/l0^2, 2d/lambda for the Zhang-Wan and the
  *    standard kernel at re = 2.1, 3.1, 4.0 l0), an independent lattice summation. The table
  *    has 4 decimals (2d/lambda: 3), so a correct value can differ from it by up to 5e-5
  *    (5e-4) by rounding alone; the tolerance 1e-4 (1e-3) allows that plus as much again;

@@ -339,7 +339,7 @@ static void check_masks(struct particles *p)
 	neighbours_destroy(&nb);
 }
 
-/* The corrected divergence and gradient (corrective matrix, design note 6.2) are exact for a
+/* The corrected divergence and gradient (corrective matrix, docs/method.md 6.2) are exact for a
  * linear field (the gradient without the minimum: with it, checked against a brute-force
  * M^-1 S of the minimum form, 1e-12). The corrected divergence is exact for a linear field
  * on any stencil it can invert: on the +/-0.1 l0 and +/-0.3 l0 perturbed lattices, at every

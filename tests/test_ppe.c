@@ -2,11 +2,11 @@
  *
  * Checked against independent references:
  *  - symmetry to round-off and the M-matrix sign pattern (positive diagonal, non-positive
- *    off-diagonals, non-negative row sums: design note 3.1);
+ *    off-diagonals, non-negative row sums: docs/method.md 3.1);
  *  - connectivity: every unknown reaches a row with Dirichlet weight through the matrix
  *    graph (flood fill), so the system is non-singular;
  *  - Jacobi-CG and IC(0)-CG against CHOLMOD's direct solution to 1e-8 relative;
- *  - the static test of the design note (Step 5): a perfect lattice at rest in the full
+ *  - the static test of docs/method.md (Step 5): a perfect lattice at rest in the full
  *    channel, D/dx = 10 (even) and 15 (odd), gives P = 0 to round-off. With the side-wall
  *    W1 rows behind the piston as unknowns it would give P of order of the PND scale at
  *    the inlet corners; the tolerance is 1e-10 of that scale. */

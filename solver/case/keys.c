@@ -158,7 +158,7 @@ const struct key config_keys[] = {
 	    "divergence operator: plain (paper eq. 7) or corrected (corrective matrix, exact for "
 	    "linear fields)", .words = divergence_words),
 	KEY("mps", "gradient", K_WORD, gradient, "-", "minimum",
-	    "pressure gradient: minimum-pressure form (paper eq. 8), corrected (corrective matrix "
+	    "pressure gradient: minimum-pressure form (paper eq. 6), corrected (corrective matrix "
 	    "on P_j - P_i, exact for linear fields), or the corrective matrix on the minimum form",
 	    .words = gradient_words),
 	KEY("mps", "shift_coefficient", K_REAL, shift_coefficient, "-", "0",

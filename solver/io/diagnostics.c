@@ -80,3 +80,12 @@ void diagnostics_row(FILE *f, const struct sim *s)
 		d->t_neighbours, d->t_predict, d->t_collision, d->t_density, d->t_assemble,
 		d->t_solve, d->t_correct, d->t_boundary);
 }
+
+const char forces_header[] =
+	"step,time_s,cd,cl,cd_pressure,cd_viscous,cl_pressure,cl_viscous,fx_n_per_m,fy_n_per_m\n";
+
+void forces_row(FILE *f, long step, double time_s, const struct forces *fo)
+{
+	fprintf(f, "%ld,%.10g,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e\n", step, time_s, fo->cd,
+		fo->cl, fo->cd_p, fo->cd_v, fo->cl_p, fo->cl_v, fo->fx_p + fo->fx_v, fo->fy_p + fo->fy_v);
+}

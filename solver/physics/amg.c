@@ -1,4 +1,4 @@
-/* amg.c - aggregation AMG preconditioner for the PPE (design note 3.3), C11 + OpenMP.
+/* amg.c - aggregation AMG preconditioner for the PPE (docs/method.md 3.3), C11 + OpenMP.
  *
  * Method (plain aggregation AMG, a W-cycle with over-correction):
  *

@@ -1,7 +1,7 @@
-/* amg.h - aggregation algebraic multigrid preconditioner for the PPE matrix (design note 3.3).
+/* amg.h - aggregation algebraic multigrid preconditioner for the PPE matrix (docs/method.md 3.3).
  *
  * For a symmetric M-matrix (positive diagonal, non-positive off-diagonals, weakly diagonally
- * dominant; may be singular with the constant null space) amg_apply is one V-cycle from zero,
+ * dominant; may be singular with the constant null space) amg_apply is one W-cycle from zero,
  * a fixed symmetric positive definite operator M^{-1} ~ A^{-1}, valid as a CG preconditioner.
  * The method, its sources and its measured cost are described in amg.c.
  *

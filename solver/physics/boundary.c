@@ -1,4 +1,4 @@
-/* boundary.c - walls, piston inflow, outflow and the outlet band (design note section 4;
+/* boundary.c - walls, piston inflow, outflow and the outlet band (docs/method.md section 4;
  * see boundary.h). */
 #include "physics/boundary.h"
 

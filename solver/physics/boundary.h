@@ -1,4 +1,4 @@
-/* boundary.h - walls, piston inflow, outflow and the outlet pressure band (design note
+/* boundary.h - walls, piston inflow, outflow and the outlet pressure band (docs/method.md
  * section 4): the no-slip mirror velocities, PPE roles, dummy pressures and the
  * open-boundary bookkeeping of Step 12. The initial layout is lattice.h's. */
 #ifndef MPS_BOUNDARY_H
@@ -13,7 +13,7 @@
 #include "physics/neighbours.h"
 #include "physics/particles.h"
 
-/* Velocities of wall particles as the viscous sum sees them (design note 4.3), into
+/* Velocities of wall particles as the viscous sum sees them (docs/method.md 4.3), into
  * wall_u, wall_v (m/s): no-slip W1 = 0; no-slip WD = odd mirror of the fluid velocity
  * across the wall line (or 0 with noslip = zero). Slip walls and the piston are skipped by
  * the viscous sum itself. */

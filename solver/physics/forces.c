@@ -3,8 +3,6 @@
 
 #include <math.h>
 
-const char forces_header[] =
-	"step,time_s,cd,cl,cd_pressure,cd_viscous,cl_pressure,cl_viscous,fx_n_per_m,fy_n_per_m\n";
 
 void forces_compute(const struct domain *dom, const struct particles *p, const double *visc_x,
 		    const double *visc_y, struct forces *f)
@@ -36,10 +34,4 @@ void forces_compute(const struct domain *dom, const struct particles *p, const d
 	f->fx_p = fxp, f->fy_p = fyp, f->fx_v = fxv, f->fy_v = fyv;
 	f->cd_p = fxp / q, f->cd_v = fxv / q, f->cl_p = fyp / q, f->cl_v = fyv / q;
 	f->cd = f->cd_p + f->cd_v, f->cl = f->cl_p + f->cl_v;
-}
-
-void forces_row(FILE *f, long step, double time_s, const struct forces *fo)
-{
-	fprintf(f, "%ld,%.10g,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e\n", step, time_s, fo->cd,
-		fo->cl, fo->cd_p, fo->cd_v, fo->cl_p, fo->cl_v, fo->fx_p + fo->fx_v, fo->fy_p + fo->fy_v);
 }

@@ -1,4 +1,4 @@
-/* forces.h - force on the body per unit span, and its coefficients (design note section 5).
+/* forces.h - force on the body per unit span, and its coefficients (docs/method.md section 5).
  *
  * Pressure part: surface integration over the body's W1 ring, F_p = - sum_k P_k n_k dS_k, with
  * n_k the outward face normal and dS_k = dx on a face, dx/2 for each of the two faces of a
@@ -16,7 +16,6 @@
 #ifndef MPS_FORCES_H
 #define MPS_FORCES_H
 
-#include <stdio.h>
 #include "physics/domain.h"
 #include "physics/particles.h"
 
@@ -30,7 +29,4 @@ struct forces {
 void forces_compute(const struct domain *dom, const struct particles *p, const double *visc_x,
 		    const double *visc_y, struct forces *f);
 
-/* forces.csv: the header line (with its newline), and one row per step. */
-extern const char forces_header[];
-void forces_row(FILE *f, long step, double time_s, const struct forces *fo);
 #endif

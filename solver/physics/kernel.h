@@ -4,7 +4,7 @@
  *     W(r; re) = re / (0.85 r + 0.15 re) - 1   for 0 <= r < re,   0 otherwise.
  * It is finite at r = 0 (W(0) = 1/0.15 - 1), unlike Koshizuka's re/r - 1.
  *
- * Reference constants, design note section 1, by summation over a perfect square lattice of
+ * Reference constants, docs/method.md section 1, by summation over a perfect square lattice of
  * spacing l0 around a particle (the particle itself excluded):
  *     n0(re)     = sum_j W(|r_j|; re)                                  (paper eq. 5)
  *     lambda(re) = sum_j |r_j|^2 W(|r_j|; re) / sum_j W(|r_j|; re)     (paper eq. 9)

@@ -1,5 +1,5 @@
 /* lattice.h - the body-aligned lattice: the domain snapped to it, and the initial particle
- * layout on it (design note section 1).
+ * layout on it (docs/method.md section 1).
  *
  * Nodes at x_c + (i + o) dx, y_c + (j + o) dx with o = 1/2 for odd D/dx and 0 for even (or
  * the reverse with body_surface = half_out), so that the body's faces (or its W1 ring) lie
@@ -17,7 +17,7 @@
 #include "physics/neighbours.h"
 #include "physics/particles.h"
 
-/* The snapped geometry on the body-aligned lattice (design note section 1). */
+/* The snapped geometry on the body-aligned lattice (docs/method.md section 1). */
 struct geometry {
 	double dx;                 /* m, particle spacing l0 */
 	double offset;             /* lattice offset o (0 or 1/2) */

@@ -1,6 +1,6 @@
 /* neighbours.h - cell grid, per-particle neighbour lists and the pair loop over them.
  *
- * Step 0 of the design note: a bucket grid with cells no smaller than the cut-off, then for
+ * Step 0 of docs/method.md: a bucket grid with cells no smaller than the cut-off, then for
  * every active (non-ghost) particle the list of active particles within the cut-off
  * (re_max plus a skin, so that lists built at r^n serve the operators at r*). Lists are
  * stored in fixed slots of max_per entries per particle; a particle with more neighbours is

@@ -16,7 +16,7 @@
  *                    The tangential part r_t u_t is zero on a symmetric stencil and left only
  *                    by the phase of fluid sliding over the wall lattice (docs/validation.md).
  *                    Corrected form: C_i = M_i^-1, M_i = d/n0 sum_j r_ij r_ij^T/|r_ij|^2 W,
- *                    <div u> = d/n0 sum_j u_ij . C_i r_ij/|r_ij|^2 W (design note 6.2).
+ *                    <div u> = d/n0 sum_j u_ij . C_i r_ij/|r_ij|^2 W (docs/method.md 6.2).
  *   Laplacian        <lap f>  = 2d/(lambda n0) sum_j W (f_j - f_i)             (eq. 8) */
 #ifndef MPS_OPERATORS_H
 #define MPS_OPERATORS_H
@@ -55,7 +55,7 @@ void op_divergence(const struct particles *p, const struct neighbours *nb, struc
 		   struct op_scale n0, struct op_sel s, int corrected, const double *u,
 		   const double *v, double *div);
 /* minimum != 0: the minimum-pressure form, (f_j - fhat_i) with fhat_i the stencil's minimum;
- * corrected != 0: the corrective matrix M_i^-1 applied to the sum (design note 6.2), exact for
+ * corrected != 0: the corrective matrix M_i^-1 applied to the sum (docs/method.md 6.2), exact for
  * a linear f without the minimum (with it, M_i^-1 of the minimum form). */
 void op_gradient(const struct particles *p, const struct neighbours *nb, struct op_scale re,
 		 struct op_scale n0, struct op_sel s, const double *f, int minimum, int corrected,
@@ -65,7 +65,7 @@ void op_gradient(const struct particles *p, const struct neighbours *nb, struct 
  * op_laplacian below and the explicit viscosity of the time step both sum through
  * op_laplacian_sums. Which neighbours take part, and with which velocity:
  *   wall_u == NULL: every j of the type mask `over`, with its own (u_j, v_j);
- *   wall_u != NULL (the viscous rule, design note 4.3): fluid j with its own velocity,
+ *   wall_u != NULL (the viscous rule, docs/method.md 4.3): fluid j with its own velocity,
  *     body walls and (noslip_side) no-slip side walls with their wall velocity (wall_u,
  *     wall_v: the no-slip mirror); slip walls and the piston take no part. */
 struct op_velocity {

@@ -1,4 +1,4 @@
-/* ppe.h - the pressure Poisson equation: assembly and solve (design note Steps 5-7).
+/* ppe.h - the pressure Poisson equation: assembly and solve (docs/method.md Steps 5-7).
  *
  * The paper's mixed-source PPE (eq. 4), multiplied by -1 to make it symmetric positive
  * definite. For each unknown i, with a_ij = coef W(r_ij; re_l), coef = 2d/(lambda_l n0_l):

@@ -1,4 +1,4 @@
-/* sim.c - a simulation's parts and the MPS time step (design note section 2, Steps 0-13).
+/* sim.c - a simulation's parts and the MPS time step (docs/method.md section 2, Steps 0-13).
  *
  * One step n -> n+1, the paper's semi-implicit scheme (Lan et al. 2022, section 1):
  *   u*  = u^n + dt (nu <lap u>^n + g)                  explicit viscosity, eq. (8)
@@ -399,7 +399,7 @@ static void correct(const struct domain *dom, struct particles *p, const struct 
 	}
 }
 
-/* Step 11: Fickian particle shifting (design note section 6.1, Lind et al. 2012). The
+/* Step 11: Fickian particle shifting (docs/method.md section 6.1, Lind et al. 2012). The
  * concentration gradient counts fluid and wall particles alike, so walls repel:
  *     grad C_i = d/n0_g sum_j (r_j - r_i) W(r_ij; re_g) / |r_ij|^2,
  *     dr_i     = -A dx U dt grad C_i,  |dr_i| <= shift_max dx,
@@ -407,7 +407,7 @@ static void correct(const struct domain *dom, struct particles *p, const struct 
  * plain gradient over fluid and no-slip wall neighbours (their mirror velocities: the
  * viscous rule of op_viscous_partner). Zero on a perfect lattice; it moves particles from
  * crowded into sparse places (voids at corners, a collapsing lattice row). Outlet-band
- * particles and fluid within re_g of the piston are not shifted (design note 6.1; shifting
+ * particles and fluid within re_g of the piston are not shifted (docs/method.md 6.1; shifting
  * beside the piston drove a sawtooth divergence at its W1 layer with the refill period
  * dx/U). Gather form: dr and grad u are computed from the positions before any particle
  * moves. */
@@ -463,7 +463,7 @@ static void shift(const struct domain *dom, struct particles *p, const struct ne
 	}
 }
 
-/* The shedding trigger (design note 5.3): once, at the first step with t >= kick_time, a
+/* The shedding trigger (docs/method.md 5.3): once, at the first step with t >= kick_time, a
  * transverse velocity kick_velocity_over_u U is added to the fluid in the D x D patch
  * just behind the body. Decided by the step number alone, so a restart repeats it exactly. */
 static void kick(const struct domain *dom, struct particles *p, long step)

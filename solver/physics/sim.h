@@ -5,7 +5,7 @@
  * step's workspace (below: scratch arrays, each named for what it holds), the counters
  * (counters.h: what a checkpoint saves besides the particles) and what the last step
  * measured (diagnostics, force on the body). The functions of a step take only the parts
- * they read and write; sim_step() calls them in the design note's order, Steps 0-13:
+ * they read and write; sim_step() calls them in the order of docs/method.md, Steps 0-13:
  * neighbour search, explicit viscosity and prediction (piston moved here), collision,
  * number density and divergence at the predicted positions, PPE classification, assembly
  * and solve, dummy pressures, minimum-pressure gradient, correction, shifting,
