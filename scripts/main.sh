@@ -6,6 +6,9 @@
 # about 10-20 minutes on one core. Any other case runs as its case file says.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# OpenMP threads that spin at barriers run several times slower when another job shares the
+# cores (docs/benchmarks.md); waiting passively costs little when they do not.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 bash scripts/setup.sh
 bash scripts/build.sh
 if [ $# -eq 0 ]; then
