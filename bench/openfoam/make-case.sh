@@ -10,6 +10,16 @@
 #                 (it is then replaced)
 #   END_TIME_D_U  simulated time in D/U (default 200, the t_end of cases/square-re200.ini)
 #   MAX_CO        environment: the Courant number adjustTimeStep holds (default 0.5)
+#   MESH          environment: uniform (default) or graded (bench/openfoam/graded.py: N cells
+#                 per body side clustered at the corners, stretched to the far field; N even;
+#                 the body is then four patches bodyA..bodyD, mpsflow's faces A-D)
+#   SOLVER        environment (graded only): pimpleFoam (default) or simpleFoam (steady: the
+#                 inflow at U from the start, no ramp or kick; END_TIME_D_U is then the number
+#                 of SIMPLE iterations, default 20000, stopped earlier by residualControl)
+#   WRITE_D_U     environment (graded pimpleFoam only): write fields every WRITE_D_U D/U (default
+#                 10), keeping the last two, so that a stopped run resumes from the latest
+#   AVG_START_D_U environment (graded pimpleFoam only): fieldAverage of U and p from this time
+#                 (default 60 D/U): the time-mean centreline for the recirculation length
 # Writes files only (no OpenFOAM run): takes well under a second. bench/openfoam/run.sh runs it.
 #
 # What it writes, and how it follows mpsflow's case (bench/openfoam/README.md):
@@ -29,14 +39,28 @@
 #     written at the end time only.
 set -euo pipefail
 
-usage() { sed -n '6,13p' "$0" >&2; exit 2; }
+usage() { sed -n '6,24p' "$0" >&2; exit 2; }
 [ $# -ge 3 ] && [ $# -le 4 ] || usage
 re=$1 n=$2 out=$3 t_end_d_u=${4:-200}
 max_co=${MAX_CO:-0.5}
+mesh=${MESH:-uniform}
+solver=${SOLVER:-pimpleFoam}
+write_d_u=${WRITE_D_U:-10}
+avg_start_d_u=${AVG_START_D_U:-60}
+here=$(cd "$(dirname "$0")" && pwd)
+case $mesh/$solver in
+uniform/pimpleFoam | graded/pimpleFoam | graded/simpleFoam) ;;
+*) echo "make-case.sh: MESH must be uniform or graded, SOLVER pimpleFoam or (graded) simpleFoam" >&2; exit 2 ;;
+esac
+[ "$solver" = simpleFoam ] && [ $# -lt 4 ] && t_end_d_u=20000
 num='^[0-9]+([.][0-9]*)?([eE][-+]?[0-9]+)?$'
 [[ $re =~ $num ]] && [[ $t_end_d_u =~ $num ]] && [[ $max_co =~ $num ]] ||
 	{ echo "make-case.sh: RE, END_TIME_D_U and MAX_CO must be positive numbers" >&2; exit 2; }
 [[ $n =~ ^[1-9][0-9]*$ ]] || { echo "make-case.sh: CELLS_PER_D must be an integer >= 1" >&2; exit 2; }
+if [ "$mesh" = graded ] && { [ $((n % 2)) != 0 ] || [ "$n" -lt 8 ]; }; then
+	echo "make-case.sh: a graded mesh needs an even CELLS_PER_D >= 8" >&2
+	exit 2
+fi
 
 marker=.mpsflow-openfoam-case
 if [ -e "$out" ]; then
@@ -79,9 +103,12 @@ nx=() ny=()
 for i in 0 1 2 3; do nx[i]=$(cells "${xs[i + 1]} - ${xs[i]}"); done
 for j in 0 1 2; do ny[j]=$(cells "${ys[j + 1]} - ${ys[j]}"); done
 
+tag=""
+[ "$mesh" = uniform ] || tag=" MESH=$mesh SOLVER=$solver"
+
 header() { # header CLASS OBJECT: the FoamFile block
 	cat <<EOF
-/* written by mpsflow bench/openfoam/make-case.sh $re $n $t_end_d_u (MAX_CO=$max_co) */
+/* written by mpsflow bench/openfoam/make-case.sh $re $n $t_end_d_u (MAX_CO=$max_co$tag) */
 FoamFile
 {
     version     2.0;
@@ -331,8 +358,174 @@ face() { # face I J SIDE (xmin xmax ymin ymax)
 	echo "}"
 } >"$out/system/fvSolution"
 
+# ---- the graded mesh (MESH=graded): overrides of the files above ---------------------------
+if [ "$mesh" = graded ]; then
+	bodies="bodyA bodyB bodyC bodyD"
+	{
+		header dictionary blockMeshDict
+		/usr/bin/python3 "$here/graded.py" "$n"
+	} >"$out/system/blockMeshDict"
+	sed -i 's/^    body { type noSlip; }$/    "body.*" { type noSlip; }/' "$out/0/U"
+	sed -i 's/^    body { type zeroGradient; }$/    "body.*" { type zeroGradient; }/' "$out/0/p"
+	if [ "$solver" = simpleFoam ]; then
+		# steady: the inflow at U from the start; no ramp, no kick (nothing to trigger)
+		awk -v u="$U" '
+			/^    inlet$/ { print "    inlet { type fixedValue; value uniform (" u " 0 0); }"; skip = 1; next }
+			skip && /^    }$/ { skip = 0; next }
+			!skip' "$out/0/U" >"$out/0/U.tmp" && mv "$out/0/U.tmp" "$out/0/U"
+		rm -f "$out/constant/fvOptions"
+	fi
+	fo_common() { # fo_common: the lines every function object shares
+		echo "        libs (\"libforces.so\" \"libfieldFunctionObjects.so\" \"libsampling.so\");"
+	}
+	{
+		header dictionary controlDict
+		if [ "$solver" = simpleFoam ]; then
+			echo "// steady SIMPLE(C): END_TIME_D_U = $t_end_d_u iterations at most (residualControl stops it)"
+			echo "application simpleFoam;"
+			echo "startFrom latestTime;"
+			echo "startTime 0;"
+			echo "stopAt endTime;"
+			echo "endTime $t_end_d_u;"
+			echo "deltaT 1;"
+			echo "writeControl timeStep;"
+			echo "writeInterval 2000;"
+			echo "purgeWrite 1;"
+		else
+			w=$(calc "$write_d_u * $TU")
+			echo "// D/U = $TU s; end $t_end_d_u D/U; fields every $write_d_u D/U (the last two kept):"
+			echo "// rerun pimpleFoam in the case to resume from the latest (startFrom latestTime)"
+			echo "application pimpleFoam;"
+			echo "startFrom latestTime;"
+			echo "startTime 0;"
+			echo "stopAt endTime;"
+			echo "endTime $t_end;"
+			echo "deltaT $dt0;"
+			echo "adjustTimeStep yes;"
+			echo "maxCo $max_co;"
+			echo "maxDeltaT $dt_max;"
+			echo "writeControl adjustableRunTime;"
+			echo "writeInterval $w;"
+			echo "purgeWrite 2;"
+		fi
+		echo "writeFormat ascii;"
+		echo "writePrecision 10;"
+		echo "writeCompression off;"
+		echo "timeFormat general;"
+		echo "timePrecision 12;"
+		echo "runTimeModifiable true;"
+		echo
+		echo "functions"
+		echo "{"
+		for fo in forceCoeffs forces; do
+			echo "    $fo"
+			echo "    {"
+			echo "        type $fo;"
+			fo_common
+			echo "        writeControl timeStep;"
+			echo "        writeInterval 1;"
+			echo "        log false;"
+			echo "        patches ($bodies);"
+			echo "        rho rhoInf;"
+			echo "        rhoInf 1;"
+			echo "        CofR ($CX $CY 0);"
+			if [ $fo = forceCoeffs ]; then
+				echo "        liftDir (0 1 0);"
+				echo "        dragDir (1 0 0);"
+				echo "        pitchAxis (0 0 1);"
+				echo "        magUInf $U;"
+				echo "        lRef $D;"
+				echo "        Aref $aref;"
+			fi
+			echo "    }"
+		done
+		# the area-mean kinematic pressure of each face (Cp = p / (0.5 U^2): p = 0 at the outlet)
+		for b in $bodies; do
+			echo "    p_$b"
+			echo "    {"
+			echo "        type surfaceFieldValue;"
+			fo_common
+			echo "        writeControl timeStep;"
+			echo "        writeInterval 1;"
+			echo "        log false;"
+			echo "        writeFields false;"
+			echo "        regionType patch;"
+			echo "        name $b;"
+			echo "        operation areaAverage;"
+			echo "        fields (p);"
+			echo "    }"
+		done
+		fields="U p"
+		if [ "$solver" = pimpleFoam ]; then
+			fields="U p UMean pMean"
+			echo "    fieldAverage"
+			echo "    {"
+			echo "        type fieldAverage;"
+			fo_common
+			echo "        timeStart $(calc "$avg_start_d_u * $TU");"
+			echo "        writeControl writeTime;"
+			echo "        restartOnRestart false;"
+			echo "        fields"
+			echo "        ("
+			echo "            U { mean on; prime2Mean off; base time; }"
+			echo "            p { mean on; prime2Mean off; base time; }"
+			echo "        );"
+			echo "    }"
+		fi
+		# the centreline y = 6D behind the body, every D/100 to 12.5 D past the rear face, and
+		# the surface pressure of the body (face centres)
+		echo "    sample"
+		echo "    {"
+		echo "        type sets;"
+		fo_common
+		echo "        writeControl writeTime;"
+		echo "        interpolationScheme cellPoint;"
+		echo "        setFormat raw;"
+		echo "        fields ($fields);"
+		echo "        sets"
+		echo "        ("
+		echo "            centreline { type uniform; axis x; start ($(calc "$CX + $D / 2") $CY $(calc "$depth / 2")); end ($(calc "$CX + 13 * $D") $CY $(calc "$depth / 2")); nPoints 1251; }"
+		echo "        );"
+		echo "    }"
+		echo "}"
+	} >"$out/system/controlDict"
+	if [ "$solver" = simpleFoam ]; then
+		{
+			header dictionary fvSchemes
+			echo "ddtSchemes { default steadyState; }"
+			echo "gradSchemes { default Gauss linear; }"
+			echo "divSchemes"
+			echo "{"
+			echo "    default none;"
+			echo "    div(phi,U) bounded Gauss linearUpwind grad(U);"
+			echo "    div((nuEff*dev2(T(grad(U))))) Gauss linear;"
+			echo "}"
+			echo "laplacianSchemes { default Gauss linear corrected; }"
+			echo "interpolationSchemes { default linear; }"
+			echo "snGradSchemes { default corrected; }"
+		} >"$out/system/fvSchemes"
+		{
+			header dictionary fvSolution
+			echo "solvers"
+			echo "{"
+			echo "    p { solver GAMG; smoother GaussSeidel; tolerance 1e-10; relTol 0.05; }"
+			echo "    U { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-12; relTol 0.1; }"
+			echo "}"
+			echo
+			echo "// SIMPLEC; stops when every initial residual is below its control"
+			echo "SIMPLE"
+			echo "{"
+			echo "    consistent yes;"
+			echo "    nNonOrthogonalCorrectors 0;"
+			echo "    residualControl { p 1e-8; U 1e-10; }"
+			echo "}"
+			echo "relaxationFactors { equations { U 0.9; } }"
+		} >"$out/system/fvSolution"
+	fi
+fi
+
 cat >"$out/$marker" <<EOF
-re=$re cells_per_d=$n end_time_d_u=$t_end_d_u max_co=$max_co
+re=$re cells_per_d=$n end_time_d_u=$t_end_d_u max_co=$max_co mesh=$mesh solver=$solver
 u=$U d=$D d_over_u=$TU t_end=$t_end h=$h nx=${nx[*]} ny=${ny[*]}
 EOF
 echo "make-case.sh: wrote $out (U = $U m/s, D/U = $TU s, h = $h m, end $t_end s)" >&2
