@@ -33,6 +33,10 @@ set_tests_properties(bench_extrapolation PROPERTIES LABELS unit)
 # statistics; Debian's python3, where scripts/setup.sh installs numpy.
 add_test(NAME bench_wander COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_wander.py)
 set_tests_properties(bench_wander PROPERTIES LABELS unit)
+# Observed order, Richardson extrapolate and GCI (bench/openfoam/gci.py) against hand-computed
+# three-mesh examples with exact power-law data.
+add_test(NAME test_gci COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_gci.py)
+set_tests_properties(test_gci PROPERTIES LABELS unit)
 
 # ParaView opens a run's output (needs pvpython from Debian's paraview package).
 find_program(PVPYTHON pvpython)

@@ -517,7 +517,7 @@ if [ "$mesh" = graded ]; then
 			echo "{"
 			echo "    consistent yes;"
 			echo "    nNonOrthogonalCorrectors 0;"
-			echo "    residualControl { p 1e-8; U 1e-10; }"
+			echo "    residualControl { p 1e-7; U 1e-7; }"
 			echo "}"
 			echo "relaxationFactors { equations { U 0.9; } }"
 		} >"$out/system/fvSolution"

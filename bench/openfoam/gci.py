@@ -1,0 +1,178 @@
+#!/usr/bin/python3
+"""gci.py - observed order, Richardson extrapolate and Roache's grid convergence index of the
+graded-mesh OpenFOAM results, and results/openfoam/converged.json.
+
+usage: /usr/bin/python3 bench/openfoam/gci.py [RESULTS_DIR]   (default results/openfoam)
+Reads RESULTS_DIR/graded/re<RE>-g<N>/result.json (bench/openfoam/harvest.py), takes per Re the
+three finest meshes that have a value of a quantity, and writes RESULTS_DIR/gci.json (every
+quantity's three values and their analysis) and RESULTS_DIR/converged.json; prints a table.
+Takes well under a second; numpy not needed.
+
+The method (Roache 1998; Celik et al. 2008, J. Fluids Eng. 130, 078001, its steps 1-5):
+  h_i = (area / cells_i)^(1/2), 1 the finest; r21 = h2/h1, r32 = h3/h2;
+  e21 = f2 - f1, e32 = f3 - f2, s = sign(e32 / e21);
+  p from p = |ln|e32/e21| + ln((r21^p - s) / (r32^p - s))| / ln r21 (fixed point from the
+    constant-r value; exact for f = f0 + C h^p);
+  f_ext = (r21^p f1 - f2) / (r21^p - 1);
+  GCI_fine = Fs |e21 / f1| / (r21^p - 1), GCI_coarse = Fs |e32 / f2| / (r32^p - 1), Fs = 1.25;
+  asymptotic range: GCI_coarse / (r21^p GCI_fine) within 5 % of 1 (Roache's check; for the
+    exact power law it equals f1 / f2).
+The GCIs are relative (fractions of the fine value). Not defined (null) when e21 or e32 is 0;
+an oscillating triple (s < 0) is flagged "monotone": false and gets no GCI.
+
+converged.json: per Re ("re40", "re200", ...) each quantity's fine-mesh value with its
+GCI_fine beside it ("cd", "cd_gci"; null where fewer than three meshes or no GCI), its
+extrapolate ("cd_extrapolated"), observed order ("cd_order") and the check
+("cd_asymptotic_ratio"); "meshes" (cells, first cell, cells per D, per Re: which meshes ran)
+and "commands".
+"""
+import glob
+import json
+import math
+import os
+import re
+import sys
+
+FS = 1.25
+QUANTITIES = ['cd', 'cd_pressure', 'cd_viscous', 'st', 'cl_rms', 'recirculation_length_over_d',
+              'cp_mean_face_a', 'cp_mean_face_b', 'cp_mean_face_c', 'cp_mean_face_d']
+# result.json's names for them
+SOURCE = {'cp_mean_face_a': 'cp_a', 'cp_mean_face_b': 'cp_b', 'cp_mean_face_c': 'cp_c',
+          'cp_mean_face_d': 'cp_d'}
+
+
+def observed_order(e21, e32, r21, r32):
+    """Celik's fixed point for p; None when it does not settle."""
+    s = math.copysign(1.0, e32 / e21)
+    ratio = abs(e32 / e21)
+    p = abs(math.log(ratio)) / math.log(r21)
+    for _ in range(500):
+        arg = (r21 ** p - s) / (r32 ** p - s)
+        if arg <= 0:
+            return None
+        p_new = abs(math.log(ratio) + math.log(arg)) / math.log(r21)
+        if abs(p_new - p) < 1e-13 * max(1.0, p):
+            return p_new
+        p = p_new
+    return None
+
+
+def gci3(h, f):
+    """The analysis of three values F on meshes of size H (any order; sorted fine first)."""
+    (h1, f1), (h2, f2), (h3, f3) = sorted(zip(h, f))
+    r21, r32 = h2 / h1, h3 / h2
+    e21, e32 = f2 - f1, f3 - f2
+    out = {'h': [h1, h2, h3], 'values': [f1, f2, f3], 'r21': r21, 'r32': r32, 'order': None,
+           'extrapolated': None, 'gci_fine': None, 'gci_coarse': None, 'asymptotic_ratio': None,
+           'asymptotic': None, 'monotone': None}
+    if e21 == 0 or e32 == 0:
+        return out
+    out['monotone'] = e32 / e21 > 0
+    if not out['monotone']:
+        return out
+    p = observed_order(e21, e32, r21, r32)
+    if p is None or p == 0:
+        return out
+    a21, a32 = r21 ** p, r32 ** p
+    gf = FS * abs(e21 / f1) / (a21 - 1.0)
+    gc = FS * abs(e32 / f2) / (a32 - 1.0)
+    ratio = gc / (a21 * gf)
+    out.update({'order': p, 'extrapolated': (a21 * f1 - f2) / (a21 - 1.0), 'gci_fine': gf,
+                'gci_coarse': gc, 'asymptotic_ratio': ratio, 'asymptotic': abs(ratio - 1.0) <= 0.05})
+    return out
+
+
+def load(results_dir):
+    """{re: [result.json dicts]} from RESULTS_DIR/graded/re*-g*/result.json."""
+    by_re = {}
+    for path in sorted(glob.glob(os.path.join(results_dir, 'graded', 're*-g*', 'result.json'))):
+        m = re.match(r're([0-9.]+)-g([0-9]+)$', os.path.basename(os.path.dirname(path)))
+        if not m:
+            continue
+        with open(path) as f:
+            res = json.load(f)
+        res['folder'] = os.path.relpath(os.path.dirname(path), results_dir)
+        by_re.setdefault(m.group(1), []).append(res)
+    return by_re
+
+
+def value(res, q):
+    v = res.get(SOURCE.get(q, q))
+    return None if v is None else float(v)
+
+
+def rnd(x, digits=6):
+    if x is None or isinstance(x, bool):
+        return x
+    return float(f'{x:.{digits}g}') if math.isfinite(x) else None
+
+
+def analyse(by_re):
+    gci, conv = {}, {}
+    for re_key, runs in sorted(by_re.items(), key=lambda kv: float(kv[0])):
+        key = f're{re_key}'
+        runs = sorted(runs, key=lambda r: r['h_over_d'])  # fine first
+        gci[key], conv[key] = {}, {}
+        for q in QUANTITIES:
+            have = [r for r in runs if value(r, q) is not None]
+            entry = {'meshes': [r['cells_per_d'] for r in have], 'values': [value(r, q) for r in have]}
+            c = {q: rnd(value(have[0], q)) if have else None, q + '_gci': None,
+                 q + '_extrapolated': None, q + '_order': None, q + '_asymptotic_ratio': None}
+            if len(have) >= 3:
+                a = gci3([r['h_over_d'] for r in have[:3]], [value(r, q) for r in have[:3]])
+                entry.update({k: (rnd(v) if not isinstance(v, list) else [rnd(x) for x in v])
+                              for k, v in a.items()})
+                c.update({q + '_gci': rnd(a['gci_fine'], 4), q + '_extrapolated': rnd(a['extrapolated']),
+                          q + '_order': rnd(a['order'], 4),
+                          q + '_asymptotic_ratio': rnd(a['asymptotic_ratio'], 4)})
+            gci[key][q] = entry
+            conv[key].update(c)
+        conv[key]['meshes_run'] = [r['cells_per_d'] for r in runs]
+        conv[key]['results'] = [r['folder'] for r in runs]
+    return gci, conv
+
+
+def main():
+    results_dir = sys.argv[1] if len(sys.argv) > 1 else 'results/openfoam'
+    by_re = load(results_dir)
+    if not by_re:
+        raise SystemExit(f'gci.py: no {results_dir}/graded/re*-g*/result.json')
+    gci, conv = analyse(by_re)
+    meshes = {}
+    for runs in by_re.values():
+        for r in runs:
+            meshes[str(r['cells_per_d'])] = {'cells_per_d': r['cells_per_d'], 'cells': r['cells'],
+                                             'first_cell_over_d': r['first_cell_over_d'],
+                                             'h_over_d': r['h_over_d']}
+    conv['meshes'] = dict(sorted(meshes.items(), key=lambda kv: int(kv[0])))
+    conv['commands'] = {
+        'mesh': 'MESH=graded bench/openfoam/make-case.sh RE N CASE (bench/openfoam/graded.py N)',
+        're40': 'SOLVER=simpleFoam nice -n 19 bench/openfoam/graded-run.sh 40 N 20000 /work/foam-runs/re40-gN',
+        're200': 'MAX_CO=CO nice -n 19 bench/openfoam/graded-run.sh 200 N T /work/foam-runs/re200-gN',
+        'harvest': '/usr/bin/python3 bench/openfoam/harvest.py case CASE results/openfoam/graded/reRE-gN',
+        'result': '/usr/bin/python3 bench/openfoam/harvest.py result results/openfoam/graded/reRE-gN [--from T]',
+        'gci': '/usr/bin/python3 bench/openfoam/gci.py',
+        'readme': 'bench/openfoam/README.md, "Graded meshes"',
+    }
+    conv['gci_note'] = ('each _gci is Roache\'s GCI of the finest of the three finest meshes, relative '
+                        '(a fraction of the value), Fs = 1.25; null where fewer than three meshes or '
+                        'the triple is not monotone; the value is the finest mesh\'s')
+    for name, obj in (('gci.json', gci), ('converged.json', conv)):
+        with open(os.path.join(results_dir, name), 'w') as f:
+            json.dump(obj, f, indent=1)
+            f.write('\n')
+    for key, qs in gci.items():
+        print(key)
+        for q, e in qs.items():
+            vals = ' '.join(f'{v:.5g}' for v in e['values'])
+            extra = ''
+            if e.get('order') is not None:
+                extra = (f"  p {e['order']:.3g}  ext {e['extrapolated']:.5g}  GCI {100 * e['gci_fine']:.3g} %"
+                         f"  ratio {e['asymptotic_ratio']:.4g}")
+            elif len(e['values']) >= 3:
+                extra = f"  monotone {e.get('monotone')}"
+            print(f'  {q:30s} N {e["meshes"]}: {vals}{extra}')
+
+
+if __name__ == '__main__':
+    main()
