@@ -22,8 +22,8 @@ an oscillating triple (s < 0) is flagged "monotone": false and gets no GCI.
 
 converged.json: per Re ("re40", "re200", ...) each quantity's fine-mesh value with its
 GCI_fine beside it ("cd", "cd_gci"; null where fewer than three meshes or no GCI), its
-extrapolate ("cd_extrapolated"), observed order ("cd_order") and the check
-("cd_asymptotic_ratio"); "meshes" (cells, first cell, cells per D, per Re: which meshes ran)
+extrapolate ("cd_extrapolated"), observed order ("cd_order"), the check
+("cd_asymptotic_ratio") and the value on each mesh ("cd_by_mesh", keyed by N); "meshes" (cells, first cell, cells per D, per Re: which meshes ran)
 and "commands".
 """
 import glob
@@ -117,6 +117,7 @@ def analyse(by_re):
             have = [r for r in runs if value(r, q) is not None]
             entry = {'meshes': [r['cells_per_d'] for r in have], 'values': [value(r, q) for r in have]}
             c = {q: rnd(value(have[0], q)) if have else None, q + '_gci': None,
+                 q + '_by_mesh': {str(r['cells_per_d']): rnd(value(r, q)) for r in have},
                  q + '_extrapolated': None, q + '_order': None, q + '_asymptotic_ratio': None}
             if len(have) >= 3:
                 a = gci3([r['h_over_d'] for r in have[:3]], [value(r, q) for r in have[:3]])

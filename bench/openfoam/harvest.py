@@ -114,9 +114,10 @@ def harvest_case(case, outdir):
         col = 1
         names = os.path.basename(cl_file)[len('centreline_'):-3].split('_')
         want = 'U' if steady else 'UMean'
-        if want in names:
+        if want in names:  # else (no time mean yet) no centreline
             col = 1 + 3 * names.index(want)
-        centre = np.column_stack(((raw[:, 0] - 0.7) / d, raw[:, col] / u))
+            centre = np.column_stack(((raw[:, 0] - 0.7) / d, raw[:, col] / u))
+    if centre is not None:
         with open(os.path.join(outdir, 'centreline.csv'), 'w') as f:
             f.write('x_over_d,u_over_u\n')
             for x, v in centre:
