@@ -13,7 +13,7 @@
 #   MAP_FROM  (pimpleFoam, new case only) start from the latest time of another case (a
 #         coarser mesh's developed shedding) by mapFields -consistent instead of from rest;
 #         the start time is that case's, so the kick and the ramp are long past.
-#   NP    (pimpleFoam) run on NP processes: decomposePar (scotch) and mpirun -np NP
+#   NP    (pimpleFoam) run on NP processes: decomposePar (simple: two halves in x, equal cell counts; Debian's build has no scotch) and mpirun -np NP
 #         --oversubscribe; for timing only (the pieces are not reconstructed).
 # Each piece appends a line "piece START_S END_S WALL_S STEPS NP" to CASE/pieces.txt (times in
 # s of simulated time, WALL_S the solver's wall time) and logs to CASE/log.SOLVER.K. Harvest
@@ -59,7 +59,8 @@ if [ "$np" -gt 1 ]; then
 	cat >"$case/system/decomposeParDict" <<EOF
 FoamFile { version 2.0; format ascii; class dictionary; object decomposeParDict; }
 numberOfSubdomains $np;
-method scotch;
+method simple;
+simpleCoeffs { n (2 1 1); delta 0.001; }
 EOF
 	decomposePar -case "$case" -force -latestTime >"$case/log.decomposePar" 2>&1
 	mpirun -np "$np" --oversubscribe "$solver" -case "$case" -parallel >"$log" 2>&1 || true

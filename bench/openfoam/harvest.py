@@ -52,22 +52,28 @@ def marker(case):
 
 
 def pieces(case, obj, name):
-    """Rows of postProcessing/OBJ/<start>/NAME over all pieces, the later piece winning."""
+    """Rows of postProcessing/OBJ/<start>/NAME over all pieces, the later piece winning. A
+    piece restarted from the same time writes NAME_<time>.dat beside NAME (v1912): it is the
+    later one."""
     dirs = sorted(glob.glob(os.path.join(case, 'postProcessing', obj, '*')),
                   key=lambda p: float(os.path.basename(p)))
+    stem = name[:-4] if name.endswith('.dat') else name
     out = []
     for d in dirs:
-        path = os.path.join(d, name)
-        if not os.path.exists(path):
-            continue
-        t0 = float(os.path.basename(d))
-        rows = []
-        with open(path) as f:
-            for line in f:
-                if line.startswith('#') or not line.strip():
-                    continue
-                rows.append([float(w) for w in line.replace('(', ' ').replace(')', ' ').split()])
-        out = [r for r in out if r[0] < t0 - 1e-12] + rows
+        files = [os.path.join(d, name)] + sorted(glob.glob(os.path.join(d, stem + '_*.dat')))
+        for path in files:
+            if not os.path.exists(path):
+                continue
+            rows = []
+            with open(path) as f:
+                for line in f:
+                    if line.startswith('#') or not line.strip():
+                        continue
+                    rows.append([float(w) for w in line.replace('(', ' ').replace(')', ' ').split()])
+            if not rows:
+                continue
+            t0 = rows[0][0]
+            out = [r for r in out if r[0] < t0 - 1e-9] + rows
     return np.array(out)
 
 
