@@ -63,7 +63,9 @@ method simple;
 simpleCoeffs { n (2 1 1); delta 0.001; }
 EOF
 	decomposePar -case "$case" -force -latestTime >"$case/log.decomposePar" 2>&1
-	mpirun -np "$np" --oversubscribe "$solver" -case "$case" -parallel >"$log" 2>&1 || true
+	root=()
+	[ "$(id -u)" != 0 ] || root=(--allow-run-as-root) # Open MPI refuses root without it
+	mpirun "${root[@]}" -np "$np" --oversubscribe "$solver" -case "$case" -parallel >"$log" 2>&1 || true
 else
 	"$solver" -case "$case" >"$log" 2>&1 || true
 fi
