@@ -24,7 +24,8 @@ converged.json: per Re ("re40", "re200", ...) each quantity's fine-mesh value wi
 GCI_fine beside it ("cd", "cd_gci"; null where fewer than three meshes or no GCI), its
 extrapolate ("cd_extrapolated"), observed order ("cd_order"), the check
 ("cd_asymptotic_ratio") and the value on each mesh ("cd_by_mesh", keyed by N); "meshes" (cells, first cell, cells per D, per Re: which meshes ran)
-and "commands".
+"commands" and, from RESULTS_DIR/graded/timing-g34.json, "timing_finest" (the finest mesh's
+wall time per D/U on one and on two cores).
 """
 import glob
 import json
@@ -155,6 +156,13 @@ def main():
         'gci': '/usr/bin/python3 bench/openfoam/gci.py',
         'readme': 'bench/openfoam/README.md, "Graded meshes"',
     }
+    timing = os.path.join(results_dir, 'graded', 'timing-g34.json')
+    if os.path.exists(timing):
+        with open(timing) as f:
+            t = json.load(f)
+        conv['timing_finest'] = {'what': t['what'], 'machine': t['machine'],
+                                 's_per_d_u': {f"np{r['np']} ({r['case']})": r['s_per_d_u'] for r in t['runs']},
+                                 'file': 'graded/timing-g34.json'}
     conv['gci_note'] = ('each _gci is Roache\'s GCI of the finest of the three finest meshes, relative '
                         '(a fraction of the value), Fs = 1.25; null where fewer than three meshes or '
                         'the triple is not monotone; the value is the finest mesh\'s')
