@@ -3,8 +3,8 @@
 
 usage: check_wake.py shedding|steady RUN_DIR
 
-Independent of solver/stats.c: the lift is low-passed here by an FFT brick wall at
-f D/U = 0.5 (stats.c uses a Butterworth filtfilt at 1 and at 5 St), which keeps any shedding
+Independent of solver/analysis/ (the averaging rule): the lift is low-passed here by an FFT brick wall at
+f D/U = 0.5 (the solver uses a Butterworth filtfilt at 1 and at 5 St), which keeps any shedding
 frequency of a bluff body at these Re (St 0.1-0.2) and removes the particle noise (f D/U of
 3-10, docs/validation.md); the filtered series loses 2 D/U at each end.
   shedding: at least 3 up-crossings of the filtered Cl after the kick, St from them in
