@@ -53,15 +53,21 @@ def read_coefficients(path):
     return cols['Time'], cols['Cd'], cols['Cl'], header
 
 
-def read_forces(path):
-    """Time and the x components of the pressure and viscous force from force.dat."""
+def read_rows(path):
+    """The numbers of an OpenFOAM function-object .dat file, one list per row: comment and
+    blank lines skipped, vector brackets dropped."""
     rows = []
     with open(path) as f:
         for line in f:
             if line.startswith('#') or not line.strip():
                 continue
             rows.append([float(w) for w in line.replace('(', ' ').replace(')', ' ').split()])
-    data = np.array(rows)
+    return rows
+
+
+def read_forces(path):
+    """Time and the x components of the pressure and viscous force from force.dat."""
+    data = np.array(read_rows(path))
     if data.ndim != 2 or data.shape[1] < 10:
         raise SystemExit(f'coeffs.py: {path}: want rows TIME (3 total) (3 pressure) (3 viscous)')
     return data[:, 0], data[:, 4], data[:, 7]

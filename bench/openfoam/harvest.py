@@ -35,7 +35,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import coeffs  # noqa: E402  (window_mean, upcrossings, read_forces)
+import coeffs  # noqa: E402  (window_mean, upcrossings, read_forces, read_rows)
 
 COLUMNS = ['t_over_d_u', 'cd', 'cl', 'cd_pressure', 'cd_viscous', 'cp_a', 'cp_b', 'cp_c', 'cp_d']
 
@@ -64,12 +64,7 @@ def pieces(case, obj, name):
         for path in files:
             if not os.path.exists(path):
                 continue
-            rows = []
-            with open(path) as f:
-                for line in f:
-                    if line.startswith('#') or not line.strip():
-                        continue
-                    rows.append([float(w) for w in line.replace('(', ' ').replace(')', ' ').split()])
+            rows = coeffs.read_rows(path)
             if not rows:
                 continue
             t0 = rows[0][0]

@@ -273,6 +273,33 @@ face() { # face I J SIDE (xmin xmax ymin ymax)
 } >"$out/constant/fvOptions"
 
 # ---- run control, schemes, solvers ----------------------------------------------------------
+# force_objects LIBS PATCHES: the controlDict entries for the body's force every step, as
+# coefficients and split into pressure and viscous parts (CX, CY, U, D, aref set above)
+force_objects() {
+	for fo in forceCoeffs forces; do
+		echo "    $fo"
+		echo "    {"
+		echo "        type $fo;"
+		echo "        libs ($1);"
+		echo "        writeControl timeStep;"
+		echo "        writeInterval 1;"
+		echo "        log false;"
+		echo "        patches ($2);"
+		echo "        rho rhoInf;"
+		echo "        rhoInf 1;"
+		echo "        CofR ($CX $CY 0);"
+		if [ $fo = forceCoeffs ]; then
+			echo "        liftDir (0 1 0);"
+			echo "        dragDir (1 0 0);"
+			echo "        pitchAxis (0 0 1);"
+			echo "        magUInf $U;"
+			echo "        lRef $D;"
+			echo "        Aref $aref;"
+		fi
+		echo "    }"
+	done
+}
+
 {
 	header dictionary controlDict
 	echo "// D/U = $TU s; end $t_end_d_u D/U"
@@ -299,28 +326,7 @@ face() { # face I J SIDE (xmin xmax ymin ymax)
 	echo "functions"
 	echo "{"
 	# the body's force every step: as coefficients, and split into pressure and viscous
-	for fo in forceCoeffs forces; do
-		echo "    $fo"
-		echo "    {"
-		echo "        type $fo;"
-		echo "        libs (\"libforces.so\");"
-		echo "        writeControl timeStep;"
-		echo "        writeInterval 1;"
-		echo "        log false;"
-		echo "        patches (body);"
-		echo "        rho rhoInf;"
-		echo "        rhoInf 1;"
-		echo "        CofR ($CX $CY 0);"
-		if [ $fo = forceCoeffs ]; then
-			echo "        liftDir (0 1 0);"
-			echo "        dragDir (1 0 0);"
-			echo "        pitchAxis (0 0 1);"
-			echo "        magUInf $U;"
-			echo "        lRef $D;"
-			echo "        Aref $aref;"
-		fi
-		echo "    }"
-	done
+	force_objects '"libforces.so"' body
 	echo "}"
 } >"$out/system/controlDict"
 
@@ -375,8 +381,9 @@ if [ "$mesh" = graded ]; then
 			!skip' "$out/0/U" >"$out/0/U.tmp" && mv "$out/0/U.tmp" "$out/0/U"
 		rm -f "$out/constant/fvOptions"
 	fi
+	libs='"libforces.so" "libfieldFunctionObjects.so" "libsampling.so"'
 	fo_common() { # fo_common: the lines every function object shares
-		echo "        libs (\"libforces.so\" \"libfieldFunctionObjects.so\" \"libsampling.so\");"
+		echo "        libs ($libs);"
 	}
 	{
 		header dictionary controlDict
@@ -417,28 +424,7 @@ if [ "$mesh" = graded ]; then
 		echo
 		echo "functions"
 		echo "{"
-		for fo in forceCoeffs forces; do
-			echo "    $fo"
-			echo "    {"
-			echo "        type $fo;"
-			fo_common
-			echo "        writeControl timeStep;"
-			echo "        writeInterval 1;"
-			echo "        log false;"
-			echo "        patches ($bodies);"
-			echo "        rho rhoInf;"
-			echo "        rhoInf 1;"
-			echo "        CofR ($CX $CY 0);"
-			if [ $fo = forceCoeffs ]; then
-				echo "        liftDir (0 1 0);"
-				echo "        dragDir (1 0 0);"
-				echo "        pitchAxis (0 0 1);"
-				echo "        magUInf $U;"
-				echo "        lRef $D;"
-				echo "        Aref $aref;"
-			fi
-			echo "    }"
-		done
+		force_objects "$libs" "$bodies"
 		# the area-mean kinematic pressure of each face (Cp = p / (0.5 U^2): p = 0 at the outlet)
 		for b in $bodies; do
 			echo "    p_$b"
