@@ -154,7 +154,7 @@ def main():
                   'MAX_CO=1 AVG_START_D_U=145 MAP_FROM=/work/foam-runs/re200-g20 nice -n 19 '
                   'bench/openfoam/graded-run.sh 200 26 215 /work/foam-runs/re200-g26',
                   'MAX_CO=1 AVG_START_D_U=230 MAP_FROM=/work/foam-runs/re200-g26 nice -n 19 '
-                  'bench/openfoam/graded-run.sh 200 34 300 /work/foam-runs/re200-g34 (running at the end of the session)'],
+                  'bench/openfoam/graded-run.sh 200 34 300 /work/foam-runs/re200-g34'],
         're200_windows': 'harvest.py result ... --from 50 (N = 20), --from 145 (N = 26), --from 225 (N = 34)',
         'harvest': '/usr/bin/python3 bench/openfoam/harvest.py case CASE results/openfoam/graded/reRE-gN',
         'result': '/usr/bin/python3 bench/openfoam/harvest.py result results/openfoam/graded/reRE-gN [--from T]',
