@@ -1128,7 +1128,7 @@ def draw_fig19(ctx, fig):
 RENDER = os.path.join(HERE, "render.py")
 # a panel's pixels (the state's own legend and axes are part of it)
 PANEL_SIZE = (900, 520)
-# render.py's exit when Xvfb refuses the first connection under load (docs/paraview.md)
+# render.py's exit when the X server drops its connection (docs/paraview.md; -noreset avoids it)
 X_ABORT = 134
 X_TRIES = 3
 # significant digits of the field figures' CSVs (many rows; the line figures keep 10)
@@ -1156,11 +1156,11 @@ def field_renderer():
 def render_panel(ctx, src, state, png, time_s=None, crop=None):
     """One image of RUN through pipelines/render.py: the state's view of the snapshot nearest
     time_s (None: the last), cropped to crop (x/D, y/D of the run's frame), with its data as
-    CSV (png + '.csv'). Retries Xvfb's refused start; FigureError (exit 1) if it fails.
+    CSV (png + '.csv'). Retries an X connection dropped at start; FigureError (exit 1) if it fails.
     Returns (the shown snapshot's time in s or None, the CSV's columns as arrays)."""
     xvfb, pvbatch = field_renderer()
     data = png[:-4] + ".render.csv"
-    cmd = [xvfb, "-a", "-s", "-screen 0 1280x1024x24", pvbatch, "--disable-xdisplay-test",
+    cmd = [xvfb, "-a", "-s", "-noreset -screen 0 1280x1024x24", pvbatch, "--disable-xdisplay-test",
            RENDER, os.path.abspath(src.folder), "--state", state, "--out", png,
            "--size", str(PANEL_SIZE[0]), str(PANEL_SIZE[1]), "--csv", data]
     if time_s is not None:

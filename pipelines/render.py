@@ -16,9 +16,9 @@ usage: pvbatch [--disable-xdisplay-test] pipelines/render.py RUN --state NAME --
          coordinates position:0, position:1 (m, the run's frame)
 Prints one line: the image, the state, the time shown. Exit 0; 2 on bad usage or a run
 file that is missing or unreadable (one message naming it); 1 if ParaView fails to write.
-Images need an X display: on a headless machine run under `xvfb-run -a`, with pvbatch's
---disable-xdisplay-test (its X display test at start makes pvbatch abort now and then under
-load, "bad X server connection", exit 134; docs/paraview.md).
+Images need an X display: on a headless machine run under `xvfb-run -a -s -noreset`, with
+pvbatch's --disable-xdisplay-test (an X server that resets between ParaView's connections
+makes it abort under load, "bad X server connection", exit 134; docs/paraview.md).
 """
 import argparse
 import os

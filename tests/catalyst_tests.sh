@@ -25,7 +25,7 @@
 #            in flowviz.keep_view, 3 of the 11 were) and is byte for byte the image of the
 #            same run unwatched; then an extract failure with catalyst.on_error = stop while
 #            watched: exit 2 at the failing step, counted, logged, the client sees the end
-# Rendering needs an X server: the PNG extractors run under xvfb-run.
+# Rendering needs an X server: the PNG extractors run under xrun (tests/xrun.sh).
 set -u
 name=$1 bin=$2 src=$3 work=$4
 fails=0 passes=0
@@ -35,7 +35,7 @@ expect() { if eval "$1"; then ok "$2"; else bad "$2"; fi; }
 finish() { echo "$passes passed, $fails failed"; [ "$fails" -eq 0 ]; exit $?; }
 json_val() { sed -n "s/^  \"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p" "$1"; }
 check() { /usr/bin/python3 "$src/tests/catalyst_check.py" "$@" || fails=$((fails + 1)); }
-# xrun: under xvfb-run, retrying a refused X connection (tests/xrun.sh)
+# xrun: under an Xvfb of its own that does not reset, retrying a dropped X connection
 . "$src/tests/xrun.sh"
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 mkdir -p "$work"

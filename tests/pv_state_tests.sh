@@ -25,9 +25,9 @@ bad() { fails=$((fails + 1)); echo "FAIL $*"; }
 expect() { if eval "$1"; then ok "$2"; else bad "$2"; fi; }
 finish() { echo "$passes passed, $fails failed"; [ "$fails" -eq 0 ]; exit $?; }
 . "$src/tests/xrun.sh"
-# ParaView's X display test (its extra X connections at start) is skipped: under load, a
-# pvbatch creating a render view aborted with "bad X server connection" in 7 of 70 starts
-# that ran it and in none of 60 that skipped it (--disable-xdisplay-test; docs/paraview.md)
+# ParaView's X display test (an extra open and close of the display at start) is skipped
+# (--disable-xdisplay-test), and xrun's server does not reset between connections
+# (-noreset): either gap made pvbatch abort under load (docs/paraview.md)
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 mkdir -p "$work"
 run=$work/run
