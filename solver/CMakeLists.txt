@@ -43,6 +43,7 @@ add_library(mpsflow_physics STATIC
   physics/particles.c
   physics/neighbours.c
   physics/operators.c
+  physics/multires.c
   physics/boundary.c
   physics/ppe.c
   physics/projection.c

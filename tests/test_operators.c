@@ -53,16 +53,6 @@
 static const double l0 = 0.01;
 static const double radii[] = {2.1, 3.1, 4.0}; /* re / l0 */
 
-/* Deterministic generator (splitmix64) so the perturbed lattice is the same everywhere. */
-static double uniform_pm1(uint64_t *state)
-{
-	uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
-	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-	z ^= z >> 31;
-	return 2.0 * ((double)(z >> 11) * 0x1.0p-53) - 1.0;
-}
-
 /* Lattice index (i, j) of slot k, and whether it is at least `margin` layers inside. */
 static int inside(size_t k, int margin)
 {

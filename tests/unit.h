@@ -9,6 +9,7 @@
 #ifndef MPS_UNIT_H
 #define MPS_UNIT_H
 
+#include <stdint.h>
 #include <stdio.h>
 
 static int unit_passed, unit_failed;
@@ -31,6 +32,17 @@ static inline int unit_report(void)
 	fflush(stderr);
 	printf("%d passed, %d failed\n", unit_passed, unit_failed);
 	return unit_failed > 0;
+}
+
+/* Deterministic generator (splitmix64), uniform in [-1, 1]: the
+ * perturbed lattices of the tests are the same on every machine. */
+static inline double uniform_pm1(uint64_t *state)
+{
+	uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
+	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+	z ^= z >> 31;
+	return 2.0 * ((double)(z >> 11) * 0x1.0p-53) - 1.0;
 }
 
 #endif

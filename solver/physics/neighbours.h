@@ -122,12 +122,13 @@ struct pair {
 	double re2;        /* m^2: the radius squared */
 	uint32_t j;        /* the neighbour */
 	double dx, dy, r2; /* m, m, m^2 */
+	double rp;         /* m: the pair's own radius, where sizes differ (MR_PAIRS, multires.h) */
 };
 
 static inline struct pair pairs_begin(const struct neighbours *nb, size_t i, double radius)
 {
 	struct pair q = {neighbours_of(nb, i), 0, neighbours_span(nb, i, radius), radius * radius,
-			 0, 0.0, 0.0, 0.0};
+			 0, 0.0, 0.0, 0.0, radius};
 	return q;
 }
 

@@ -224,6 +224,23 @@ static inline double matrix_term(enum mps_ppe_laplacian form, double r2, double 
 	return coef * kernel_hl_weight(r, re);
 }
 
+/* The entry of a pair (i, j) within reach: 0 when the pair lies beyond its own radius (sizes
+ * differ), else 1 with *aij. One size: matrix_term at the matrix's radius. */
+static inline int pair_entry(const struct ppe_matrix *m, size_t i, uint32_t j, double r2,
+			     double *aij)
+{
+	if (!m->re_at) {
+		*aij = matrix_term(m->form, r2, m->re, m->coef);
+		return 1;
+	}
+	double re = 0.5 * (m->re_at[i] + m->re_at[j]);
+	if (r2 >= re * re)
+		return 0;
+	*aij = m->coef * m->vol_at[i] * m->vol_at[j] * kernel_w(sqrt(r2), re) *
+	       (m->re_at[i] * m->re_at[j] / (re * re));
+	return 1;
+}
+
 /* The unknowns in particle order: row_of[] and a->particle[]; returns their number. */
 static size_t number_unknowns(struct ppe *s, const struct particles *p, const uint8_t *role)
 {
@@ -246,16 +263,16 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 		     double p_out, double eps_rel)
 {
 	struct ppe_csr *a = &s->a;
-	const enum mps_ppe_laplacian form = mat->form;
-	const double re_l = mat->re, coef = mat->coef;
+	const double re_l = mat->re;
 	size_t n = number_unknowns(s, p, role);
 	a->row_start[0] = 0;
 #pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++) {
 		size_t i = a->particle[r];
 		uint32_t c = 1;
+		double aij;
 		NEIGHBOURS_PAIRS(q, nb, p, i, re_l, role[q.j] == PPE_UNKNOWN)
-			c++;
+			c += (uint32_t)pair_entry(mat, i, q.j, q.r2, &aij);
 		a->row_start[r + 1] = c;
 	}
 	for (size_t r = 0; r < n; r++)
@@ -282,9 +299,11 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 			double diag = 0.0, rhs = source[i];
 			NEIGHBOURS_PAIRS(q, nb, p, i, re_l, role[q.j] != PPE_NONE)
 			{
+				double aij;
+				if (!pair_entry(mat, i, q.j, q.r2, &aij))
+					continue;
 				if (q.k >= k_in && !m_in)
 					m_in = m;
-				double aij = matrix_term(form, q.r2, re_l, coef);
 				diag += aij;
 				if (role[q.j] == PPE_UNKNOWN) {
 					rc[m] = s->row_of[q.j];
@@ -715,6 +734,9 @@ enum mps_status ppe_solve(struct ppe *s, const struct particles *p, const struct
 			  struct report *rep)
 {
 	double t0 = clock_seconds();
+	if (m->re_at && (m->form != MPS_LAP_STANDARD || !m->vol_at))
+		return report_fail(rep, MPS_ERR_INPUT, "particles of several sizes take the "
+				   "standard PPE Laplacian with a volume per particle");
 	if (m->form == MPS_LAP_PROJECTION) {
 		enum mps_status rc =
 			assemble_projection(s, p, nb, m, role, source, p_out, eps_rel, rep);

@@ -51,6 +51,12 @@ struct ppe_matrix {
 	double re;         /* m: the pair radius (re_l; re_g for div_grad and projection) */
 	double coef;       /* the normalisation: a_ij = coef w(r_ij) (standard: 2d/(lambda n0)) */
 	int div_corrected, grad_corrected, frozen_band; /* projection: the step's operators */
+	/* Particles of several sizes (multires.h; standard form only): NULL for one size. With
+	 * them a_ij = coef vol_i vol_j W(r_ij; (re_i + re_j)/2), symmetric and positive, so the
+	 * matrix keeps the properties above; `re` is then the loop's reach, the largest radius.
+	 * vol_i = V_i / V_ref; the caller scales the source by the same row factor. */
+	const double *re_at;  /* m, per slot */
+	const double *vol_at; /* dimensionless, per slot */
 };
 
 struct ppe;

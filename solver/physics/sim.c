@@ -480,7 +480,7 @@ static struct ppe_matrix ppe_matrix_of(const struct domain *dom)
 	const struct config *c = &dom->cfg;
 	struct ppe_matrix m = {c->ppe_laplacian, dom->re_l, dom->coef_lap,
 			       c->divergence == MPS_DIV_CORRECTED, c->gradient != MPS_GRAD_MINIMUM,
-			       c->outlet_velocity == MPS_OUTLET_FROZEN};
+			       c->outlet_velocity == MPS_OUTLET_FROZEN, NULL, NULL};
 	if (c->ppe_laplacian == MPS_LAP_DIV_GRAD)
 		m.re = dom->re_g, m.coef = dom->coef_div_grad;
 	else if (c->ppe_laplacian == MPS_LAP_HIGHER_ORDER)
