@@ -1,5 +1,5 @@
 /* test_multires.c - particles of two sizes in one system (solver/physics/multires.c, the
- * per-particle PPE weights of ppe.c): the variable-resolution issue's unit tests.
+ * per-particle PPE weights of ppe.c): the unit tests of docs/method.md 10.
  *
  * Fixture: a two-level lattice on [-24 h, 24 h]^2, h = 0.01 m: fine particles (spacing h) on
  * the cell centres of the zone [-8 h, 8 h]^2, coarse ones (2 h) on the centres of the 2 h
