@@ -32,7 +32,9 @@
  *    within the largest reach (6.2 h) and its whole stencil inside the square;
  *    the rows at the size change are not consistent (measured, printed: up to 3 times
  *    their source), and the solution's error, 0.22 of P's range when written, is held
- *    below twice that as a regression bound (docs/method.md 10.3: the next design step);
+ *    below twice that as a regression bound; eight defect corrections with the consistent
+ *    operator (the least-squares Laplacian times the row factor; docs/method.md 10.3)
+ *    bring P within 1e-3 of its range and grad P within 2 % (measured 1.5e-4 and 0.97 %);
  *  - split and merge: volume, momentum (sum V u, sum V v) and the volume-weighted centre
  *    conserved to 1e-14 relative; children on the corners of a square of side l/2; new
  *    permanent ids, unique; a pool without room is MPS_ERR_CAPACITY with nothing changed. */
@@ -290,6 +292,9 @@ static void check_ppe(void)
 			m2 += vol[q.j] * kernel_w(sqrt(q.r2), q.rp) * re[i] * re[q.j] / (q.rp * q.rp) * q.r2;
 		src[i] = -4.0 * coef * vol[i] * m2 / 4.0;
 	}
+	double *src0 = calloc(p->count, sizeof *src0);
+	memcpy(src0, src, p->count * sizeof *src0);
+	const struct mr_sizes sl = {l, K_LAP, 2 * H};
 	struct ppe *ppe = NULL;
 	struct report rep = report_to(stderr);
 	if (ppe_create(CAP, MAX_PER, MPS_PPE_CHOLMOD, 1e-12, 2000, MPS_LAP_STANDARD, &ppe) != MPS_OK)
@@ -337,6 +342,20 @@ static void check_ppe(void)
 		if (fmax(fabs(p->x[i]), fabs(p->y[i])) < (ZONE - 5) * H)
 			err_fine = fmax(err_fine, d);
 	}
+	/* what moves the particles is grad P: its error (the corrected gradient of the solution
+	 * against 2 x), relative to the largest |grad P| over the unknowns, at full particles */
+	double *gx = calloc(p->count, sizeof *gx), *gy = calloc(p->count, sizeof *gy);
+	const struct mr_sizes sg = {l, K_SHORT, 2 * H};
+	for (size_t i = 0; i < p->count; i++)
+		if (role[i] != PPE_UNKNOWN)
+			pr[i] = exact[i];
+	mr_gradient(p, nb, &sg, all, pr, gx, gy);
+	double gerr = 0.0, gmax = 2 * hypot(20 * H, 20 * H);
+	for (size_t i = 0; i < p->count; i++)
+		if (full(p, i))
+			gerr = fmax(gerr, hypot(gx[i] - 2 * p->x[i], gy[i] - 2 * p->y[i]) / gmax);
+	printf("PPE, two sizes: grad P of the solution off by up to %.1f %% of the largest "
+	       "|grad P|\n", 100 * gerr);
 	/* the rows whose partners are all of the row's size reproduce the quadratic exactly
 	 * (symmetric one-size stencil: odd moments vanish); the others are the interface's */
 	double row_err = 0.0, row_scale = 0.0, iface_err = 0.0;
@@ -366,6 +385,48 @@ static void check_ppe(void)
 	/* a regression bound, not exactness: twice the error measured when written (0.216; the
 	 * interface's inconsistency, docs/method.md 10.3) */
 	CHECK(err < 0.45, "PPE solution within 45 %% of P's range: %.2e", err);
+	/* defect correction: A x^{k+1} = b + (A - K) x^k, K the consistent operator (the
+	 * least-squares Laplacian times the row factor), A the symmetric matrix */
+	{
+		double *lap = calloc(p->count, sizeof *lap), *s2 = calloc(p->count, sizeof *s2);
+		double *fac = calloc(p->count, sizeof *fac);
+		for (size_t i = 0; i < p->count; i++) /* the row factor R_i: src = -4 R_i */
+			fac[i] = -src0[i] / 4.0;
+		for (int it = 0; it < 8; it++) {
+			mr_laplacian(p, nb, &sl, all, pr, lap);
+			for (size_t i = 0; i < p->count; i++) {
+				if (role[i] != PPE_UNKNOWN)
+					continue;
+				double ax = 0.0;
+				MR_PAIRS(q, nb, p, i, &s, 1)
+					ax += coef * vol[i] * vol[q.j] * kernel_w(sqrt(q.r2), q.rp) *
+					      (re[i] * re[q.j] / (q.rp * q.rp)) * (pr[i] - pr[q.j]);
+				s2[i] = src[i] + ax - (-fac[i] * lap[i]);
+			}
+			CHECK(ppe_solve(ppe, p, nb, &m, role, s2, 0.0, 0.0, pr, &st, &rep) == MPS_OK,
+			      "defect correction %d", it);
+			for (size_t i = 0; i < p->count; i++)
+				if (role[i] != PPE_UNKNOWN)
+					pr[i] = exact[i];
+			double e2 = 0.0;
+			for (size_t i = 0; i < p->count; i++)
+				if (role[i] == PPE_UNKNOWN)
+					e2 = fmax(e2, fabs(pr[i] - exact[i]) / range);
+			mr_gradient(p, nb, &sg, all, pr, gx, gy);
+			double g2 = 0.0;
+			for (size_t i = 0; i < p->count; i++)
+				if (full(p, i))
+					g2 = fmax(g2, hypot(gx[i] - 2 * p->x[i], gy[i] - 2 * p->y[i]) / gmax);
+			if (it == 0 || it == 3 || it == 7)
+				printf("PPE, two sizes, defect correction %d: P off by %.2e of its range, "
+				       "grad P by %.2e\n", it + 1, e2, g2);
+			if (it == 7)
+				CHECK(e2 < 1e-3 && g2 < 0.02, "8 corrections: P within 1e-3 of its "
+				      "range (%.2e), grad P within 2 %% (%.2e)", e2, g2);
+		}
+		free(lap), free(s2), free(fac);
+	}
+	free(gx), free(gy), free(src0);
 	free(x);
 	ppe_destroy(&ppe);
 	neighbours_destroy(&nb);
