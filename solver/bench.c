@@ -137,7 +137,9 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 			   struct report *r)
 {
 	struct sim *s = NULL;
-	enum mps_status rc = memory_guard(cfg, NULL, NULL, r);
+	enum mps_status rc = config_steppable(cfg, r);
+	if (rc == MPS_OK)
+		rc = memory_guard(cfg, NULL, NULL, r);
 	if (rc == MPS_OK)
 		rc = sim_create(cfg, &s, r);
 	if (rc != MPS_OK)

@@ -285,7 +285,9 @@ static enum mps_status start_state(struct run *u, int64_t **snaps, size_t *n_sna
 static enum mps_status run_start(struct run *u)
 {
 	const struct config *cfg = u->cfg;
-	enum mps_status rc = memory_guard(cfg, NULL, NULL, u->r);
+	enum mps_status rc = config_steppable(cfg, u->r);
+	if (rc == MPS_OK)
+		rc = memory_guard(cfg, NULL, NULL, u->r);
 	if (rc == MPS_OK)
 		rc = sim_start(cfg, &u->s, u->r);
 	if (rc == MPS_OK)

@@ -16,7 +16,7 @@ set_tests_properties(${MPS_UNIT_TESTS} PROPERTIES LABELS unit)
 set_tests_properties(test_flows PROPERTIES LABELS analytic)
 
 # Integration: the binary end to end (tests/cli_tests.sh NAME BINARY SOURCE_DIR).
-foreach(t channel restart cfl_schedule threads remap signal bad_input blowup failures check shedding steady regression
+foreach(t channel restart cfl_schedule threads remap signal bad_input blowup failures check resolution shedding steady regression
           write_fail full_disk lock memory exits)
   add_test(NAME cli_${t}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh ${t} $<TARGET_FILE:mpsflow>

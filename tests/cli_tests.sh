@@ -33,6 +33,9 @@
 #              divergence, no shifting) on the Re = 40 square at D/dx = 10, CFL 0.5, stops on a
 #              velocity blow-up (step 36), and with limits.min_density_ratio = 0.8 on the
 #              number-density collapse before it (step 20)
+#   resolution refined zones in `check` (levels counted against areas computed here, the
+#              snapping), each class of inconsistent zones exit 2 naming key and range, run
+#              and bench refusing zones (exit 2, nothing written)
 #   check      `check` prints the snapped extents and counts of the paper's D/dx = 25 channel
 #              (docs/method.md section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
 #              625 x 300 fluid); `check --keys` lists every key
@@ -410,6 +413,57 @@ check)
 	expect "[ $keys -ge 56 ]" "check --keys lists $keys keys"
 	expect "cmp -s <(\"$bin\" check --keys --markdown) <(sed -n '/^| section | key /,/^[^|]/p' '$src/docs/case-keys.md' | grep '^|')" \
 		"docs/case-keys.md holds the table check --keys --markdown prints"
+	;;
+resolution)
+	# refined zones (docs/method.md 10): check's levels against areas computed here, the
+	# snapping, every class of inconsistent zones refused (exit 2, key and allowed range
+	# named), and run and bench refusing the zones (exit 2, nothing written)
+	c200=$src/cases/square-re200.ini
+	out=$("$bin" check "$c200" --set resolution.levels=2)
+	expect "[ $? -eq 0 ]" "check with two refined zones exits 0"
+	n0=$(printf '%s\n' "$out" | sed -n 's/^;   fluid \([0-9]*\), .*/\1/p')
+	lev() { printf '%s\n' "$out" | sed -n "s/^;   level $1: .*about \([0-9]*\) fluid particles/\1/p"; }
+	# zone 1 [-2, 10] x [-3, 3] D, zone 2 [-1, 3] x [-1.5, 1.5] D, the body 1 D^2; D/dx 25, 50, 100
+	expect "[ \"$(lev 0)\" = $((n0 - 71 * 625)) ]" "level 0: the uniform count less zone 1 ($(lev 0))"
+	expect "[ \"$(lev 1)\" = $((60 * 2500)) ]" "level 1: (72 - 12) D^2 at D/dx = 50 ($(lev 1))"
+	expect "[ \"$(lev 2)\" = $((11 * 10000)) ]" "level 2: (12 - 1) D^2 at D/dx = 100 ($(lev 2))"
+	expect "printf '%s' \"\$out\" | grep -q 'dt = 0.1 s = 0.002 D/U'" "the step of the finest level"
+	out=$("$bin" check "$c200" --set resolution.levels=1 --set resolution.zone1_x1_over_d=9.99 \
+		--set resolution.zone1_y0_over_d=-2.97)
+	expect "printf '%s' \"\$out\" | grep -q 'zone x/D \[-2, 10\], y/D \[-3, 3\]'" \
+		"zone edges snapped outward to the coarser level's spacing"
+	refused() { # refused WHAT GREP --set...
+		local what=$1 pat=$2
+		shift 2
+		"$bin" check "$c200" "$@" >/dev/null 2>"$work/err"
+		expect "[ $? -eq 2 ]" "$what: exit 2"
+		expect "grep -q -- \"$pat\" '$work/err'" "$what: the message names the key and the allowed range"
+	}
+	refused "a transition narrower than the kernel" "transition_over_dx = 2 (--set:2).*allowed: transition_over_dx >= re_l_over_dx" \
+		--set resolution.levels=1 --set resolution.transition_over_dx=2
+	refused "zone 1 into the outlet band" "zone1_x1_over_d = 30 (--set:2).*outlet band (allowed: zone1_x1_over_d <= " \
+		--set resolution.levels=1 --set resolution.zone1_x1_over_d=30
+	refused "zone 1 into a wall" "zone1_y1_over_d = 6 (--set:2).*upper wall (allowed: zone1_y1_over_d <= " \
+		--set resolution.levels=1 --set resolution.zone1_y1_over_d=6
+	refused "zone 2 outside zone 1" "zone2_x1_over_d = 12 (--set:2).*zone 1's x1 edge (allowed: zone2_x1_over_d <= " \
+		--set resolution.levels=2 --set resolution.zone2_x1_over_d=12
+	refused "the body outside the finest zone" "zone2_x0_over_d = -0.6 (--set:2).*body's wall layers (allowed: zone2_x0_over_d <= " \
+		--set resolution.levels=2 --set resolution.zone2_x0_over_d=-0.6
+	refused "a box the wrong way round" "zone1_y0_over_d = 4 (--set:2) is not below resolution.zone1_y1_over_d = 3" \
+		--set resolution.levels=1 --set resolution.zone1_y0_over_d=4
+	refused "a finest D/dx past 400" "puts D/dx = 600 at the body (allowed: d_over_dx 2^levels <= 400)" \
+		--set resolution.levels=2 --set geometry.d_over_dx=150
+	refused "three levels" "resolution.levels" --set resolution.levels=3
+	printf '[resolution]\nlevels = 1\nzone1_x0_over_d = -9\n' >"$work/zones.ini"
+	"$bin" check "$work/zones.ini" >/dev/null 2>"$work/err"
+	expect "[ $? -eq 2 ] && grep -q 'zones.ini: resolution: resolution.zone1_x0_over_d = -9 (line 3)' '$work/err'" \
+		"in a case file: exit 2, the file and the line named"
+	rm -rf "$work/vr"
+	"$bin" run "$c200" --set resolution.levels=1 --out "$work/vr" --quiet 2>"$work/err"
+	expect "[ $? -eq 2 ] && [ ! -e '$work/vr' ]" "run refuses the zones: exit 2, nothing written"
+	expect "grep -q 'the time step does not take refined zones yet' '$work/err'" "run says why"
+	"$bin" bench "$c200" --set resolution.levels=1 --steps 2 >/dev/null 2>"$work/err"
+	expect "[ $? -eq 2 ]" "bench refuses the zones: exit 2"
 	;;
 paraview)
 	out=$work/pv

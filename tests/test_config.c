@@ -249,6 +249,17 @@ static const char good_case[] =
 	"[shedding]\n"
 	"kick_time = 7.5\n"
 	"kick_velocity_over_u = 0.1\n"
+	"[resolution]\n"
+	"levels = 1\n"
+	"zone1_x0_over_d = -3\n"
+	"zone1_x1_over_d = 8\n"
+	"zone1_y0_over_d = -4\n"
+	"zone1_y1_over_d = 4\n"
+	"zone2_x0_over_d = -1.2\n"
+	"zone2_x1_over_d = 2.5\n"
+	"zone2_y0_over_d = -1.1\n"
+	"zone2_y1_over_d = 1.3\n"
+	"transition_over_dx = 5\n"
 	"[means]\n"
 	"start = 40\n"
 	"grid_dx = 0.01\n"
@@ -340,6 +351,10 @@ static void test_good_case(void)
 		      close_to(c.re, 0.001 * 0.05 / 1.5e-6),
 	      "body, body_surface, derived re");
 	CHECK(same(c.kick_time, 7.5) && same(c.kick_velocity_over_u, 0.1), "shedding");
+	CHECK(c.resolution_levels == 1 && same(c.zone_over_d[0][0], -3) &&
+		      same(c.zone_over_d[0][3], 4) && same(c.zone_over_d[1][1], 2.5) &&
+		      same(c.zone_over_d[1][2], -1.1) && same(c.transition_over_dx, 5),
+	      "resolution");
 	CHECK(same(c.means_start, 40) && same(c.means_dx, 0.01) && same(c.means_x_min, 0.1) &&
 		      same(c.means_x_max, 0.9) && same(c.means_y_min, 0.05) &&
 		      same(c.means_y_max, 0.55) && same(c.means_radius_over_dx, 3) &&

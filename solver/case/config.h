@@ -52,7 +52,7 @@ enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
 enum mps_body_surface { MPS_SURFACE_W1 = 0, MPS_SURFACE_HALF_OUT = 1 };
 enum mps_catalyst_error { MPS_CATALYST_CONTINUE = 0, MPS_CATALYST_STOP = 1 };
 
-#define MPS_CONFIG_NKEYS 71    /* keys in the table (keys.c checks it) */
+#define MPS_CONFIG_NKEYS 81    /* keys in the table (keys.c checks it) */
 #define MPS_CONFIG_MAX_PIPELINES 8 /* [catalyst.NAME] sections and --catalyst scripts */
 
 /* One in-situ pipeline: a [catalyst.NAME] section, or a --catalyst SCRIPT option (NAME =
@@ -67,7 +67,7 @@ struct config_pipeline {
 	int line;                  /* the section header's line; 0 = --catalyst; < 0 --set:N */
 	int origin_script, origin_interval; /* as origin[] of struct config */
 };
-#define MPS_CONFIG_MAX_KEYS 80 /* capacity of struct config's origin[] (above the table size) */
+#define MPS_CONFIG_MAX_KEYS 96 /* capacity of struct config's origin[] (above the table size) */
 
 struct config {
 	/* [case] */
@@ -159,6 +159,14 @@ struct config {
 	unsigned long seed;          /* seed of the lattice perturbation (tests), default 1 */
 	double perturb_over_dx;      /* random initial displacement / dx (tests), default 0 */
 
+	/* [resolution] refined zones around the body (docs/method.md 10): level k has D/dx =
+	 * geometry.d_over_dx 2^k; zone k (k = 1 .. levels) is a box in x/D, y/D from the body's
+	 * centre, zone 2 inside zone 1. Reported by `mpsflow check`; not in the time step yet. */
+	int resolution_levels;       /* refined zones, 0 (uniform) .. 2, default 0 */
+	double zone_over_d[2][4];    /* zone k+1: x0, x1, y0, y1 over D from the body's centre */
+	double transition_over_dx;   /* margin of a zone's edge to the next zone, the body and the
+				      * domain's ends, in the coarser level's spacing; default 4 */
+
 	/* [catalyst] in-situ pipelines (adaptors/catalyst.h; needs -DMPSFLOW_CATALYST=ON) */
 	double catalyst_interval;    /* s, default interval of every pipeline, default 1 D/U */
 	enum mps_catalyst_error catalyst_on_error; /* continue | stop on a pipeline error */
@@ -204,6 +212,10 @@ void config_print_keys_markdown(FILE *f);
  * with "; default", reals in their shortest exact form (case/real_text.h): read back by
  * config_load and config_finish, it gives the same configuration. */
 void config_write(const struct config *c, FILE *f);
+
+/* MPS_OK when the time step can run the case; MPS_ERR_INPUT, reported, for what only
+ * `mpsflow check` takes so far (refined zones, resolution.levels > 0). */
+enum mps_status config_steppable(const struct config *c, struct report *rep) MPS_MUST_CHECK;
 
 /* Steps between the outputs of an interval (s) at step dt: the nearest whole number, at
  * least 1; 0 when interval <= 0 (no such output). */

@@ -111,6 +111,103 @@ static int periodic_ok(const struct config *c, const char *file, struct report *
 	return 0;
 }
 
+static const char *const zone_edge[4] = {"x0", "x1", "y0", "y1"};
+
+/* Zone k's edge e (0-based) within [lo, hi] over D; else one message naming the key, its
+ * origin, what bounds it and the allowed range. */
+static int zone_edge_ok(const struct config *c, const char *file, struct report *rep, int k,
+			int e, double lo, double hi, const char *bound)
+{
+	const double v = c->zone_over_d[k][e];
+	if (v >= lo - 1e-12 && v <= hi + 1e-12)
+		return 1;
+	char allowed[64];
+	if (lo == -HUGE_VAL)
+		snprintf(allowed, sizeof allowed, "zone%d_%s_over_d <= %.6g", k + 1, zone_edge[e], hi);
+	else
+		snprintf(allowed, sizeof allowed, "zone%d_%s_over_d >= %.6g", k + 1, zone_edge[e], lo);
+	report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.zone%d_%s_over_d = %g (%s) "
+		    "puts zone %d's edge within the transition (%g coarser spacings, "
+		    "resolution.transition_over_dx, %s) of %s (allowed: %s)", file, k + 1,
+		    zone_edge[e], v, where(c, OFF(zone_over_d[k][e])).s, k + 1,
+		    c->transition_over_dx, where(c, OFF(transition_over_dx)).s, bound, allowed);
+	return 0;
+}
+
+/* The refined zones (docs/method.md 10): a transition no narrower than the kernel, the
+ * finest D/dx within geometry.d_over_dx's range, each box the right way round, zone 1
+ * inside the fluid (upstream of the outlet band), zone 2 inside zone 1, the body inside the
+ * finest with its wall layers, each with the transition's margin in the coarser spacing. */
+static int zones_ok(const struct config *c, const char *file, struct report *rep)
+{
+	const int levels = c->resolution_levels;
+	if (levels == 0)
+		return 1;
+	const double D = c->d, t = c->transition_over_dx, dx0 = D / c->d_over_dx;
+	if (t < c->re_l_over_dx) {
+		report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.transition_over_dx = %g "
+			    "(%s) is narrower than the kernel, mps.re_l_over_dx = %g (%s) (allowed: "
+			    "transition_over_dx >= re_l_over_dx)", file, t,
+			    where(c, OFF(transition_over_dx)).s, c->re_l_over_dx,
+			    where(c, OFF(re_l_over_dx)).s);
+		return 0;
+	}
+	if (c->d_over_dx * (1 << levels) > 400) {
+		report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.levels = %d (%s) with "
+			    "geometry.d_over_dx = %g (%s) puts D/dx = %g at the body (allowed: "
+			    "d_over_dx 2^levels <= 400)", file, levels,
+			    where(c, OFF(resolution_levels)).s, c->d_over_dx,
+			    where(c, OFF(d_over_dx)).s, c->d_over_dx * (1 << levels));
+		return 0;
+	}
+	for (int k = 0; k < levels; k++) {
+		for (int e = 0; e < 4; e += 2) {
+			if (c->zone_over_d[k][e] < c->zone_over_d[k][e + 1])
+				continue;
+			report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.zone%d_%s_over_d = "
+				    "%g (%s) is not below resolution.zone%d_%s_over_d = %g (%s) "
+				    "(allowed: %s < %s)", file, k + 1, zone_edge[e],
+				    c->zone_over_d[k][e], where(c, OFF(zone_over_d[k][e])).s, k + 1,
+				    zone_edge[e + 1], c->zone_over_d[k][e + 1],
+				    where(c, OFF(zone_over_d[k][e + 1])).s, zone_edge[e], zone_edge[e + 1]);
+			return 0;
+		}
+	}
+	/* zone 1 in the fluid: from the piston's start to the outlet band, wall to wall */
+	const double m1 = t * dx0 / D, cx = c->centre_x / D, cy = c->centre_y / D;
+	const double band = c->x_boundary == MPS_X_INFLOW_OUTFLOW ? c->outlet_band_over_dx * dx0 / D : 0;
+	char what[96];
+	if (!zone_edge_ok(c, file, rep, 0, 0, -cx + m1, HUGE_VAL, "the inlet") ||
+	    !zone_edge_ok(c, file, rep, 0, 1, -HUGE_VAL, c->length / D - band - cx - m1,
+			  c->x_boundary == MPS_X_INFLOW_OUTFLOW ? "the outlet band" : "the domain's end") ||
+	    !zone_edge_ok(c, file, rep, 0, 2, -cy + m1, HUGE_VAL, "the lower wall") ||
+	    !zone_edge_ok(c, file, rep, 0, 3, -HUGE_VAL, c->height / D - cy - m1, "the upper wall"))
+		return 0;
+	if (levels == 2) {
+		const double m2 = t * dx0 / 2 / D;
+		for (int e = 0; e < 4; e++) {
+			const int upper = e % 2;
+			snprintf(what, sizeof what, "zone 1's %s edge", zone_edge[e]);
+			if (!zone_edge_ok(c, file, rep, 1, e,
+					  upper ? -HUGE_VAL : c->zone_over_d[0][e] + m2,
+					  upper ? c->zone_over_d[0][e] - m2 : HUGE_VAL, what))
+				return 0;
+		}
+	}
+	if (c->body == MPS_BODY_SQUARE) {
+		/* the body and its wall layers at the finest level, the transition beyond them */
+		const int f = levels - 1;
+		const double dxf = dx0 / (1 << levels), mb = 0.5 + (c->wall_layers * dxf + t * 2 * dxf) / D;
+		for (int e = 0; e < 4; e++) {
+			const int upper = e % 2;
+			if (!zone_edge_ok(c, file, rep, f, e, upper ? mb : -HUGE_VAL,
+					  upper ? HUGE_VAL : -mb, "the body's wall layers"))
+				return 0;
+		}
+	}
+	return 1;
+}
+
 enum mps_status config_finish(struct config *c, struct report *rep)
 {
 	const char *file = c->path[0] ? c->path : "(defaults)";
@@ -212,9 +309,22 @@ enum mps_status config_finish(struct config *c, struct report *rep)
 	    !centre_ok(c, file, rep, OFF(centre_y), OFF(height), c->y_boundary == MPS_Y_PERIODIC,
 		       "wall at y = 0", "wall at y = height"))
 		return MPS_ERR_INPUT;
+	if (!zones_ok(c, file, rep))
+		return MPS_ERR_INPUT;
 	return pipelines_finish(c, file, rep);
 }
 
+
+enum mps_status config_steppable(const struct config *c, struct report *rep)
+{
+	if (c->resolution_levels == 0)
+		return MPS_OK;
+	return report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.levels = %d (%s): the "
+			   "time step does not take refined zones yet (docs/method.md 10.5; "
+			   "`mpsflow check` reports their layout) (allowed here: resolution.levels "
+			   "= 0)", c->path[0] ? c->path : "(defaults)", c->resolution_levels,
+			   where(c, OFF(resolution_levels)).s);
+}
 
 long config_every_steps(double interval, double dt)
 {

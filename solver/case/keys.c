@@ -57,8 +57,8 @@ _Static_assert(MPS_CATALYST_STOP == 1 && sizeof(enum mps_catalyst_error) == size
 	       "on_error words");
 
 static const char *const sections[] = { "case", "geometry", "flow", "time", "mps", "solver",
-					"limits", "output", "debug", "shedding", "means", "catalyst",
-					NULL };
+					"limits", "output", "debug", "shedding", "means", "resolution",
+					"catalyst", NULL };
 
 const struct key config_keys[] = {
 	KEY("case", "name", K_STRING, name, "-", NULL, "case name, used in output names",
@@ -233,6 +233,38 @@ const struct key config_keys[] = {
 	KEY("debug", "perturb_over_dx", K_REAL, perturb_over_dx, "-", "0",
 	    "random initial displacement / dx (tests)", CC(0, 0.3)),
 
+	KEY("resolution", "levels", K_INT, resolution_levels, "levels", "0",
+	    "refined zones nested around the body, each at twice the particles across D of the "
+	    "one around it (docs/method.md 10); 0 = uniform. Reported by check; run refuses "
+	    "them until the time step takes them", CC(0, 2)),
+	KEY("resolution", "zone1_x0_over_d", K_REAL, zone_over_d[0][0], "D", "-2",
+	    "zone 1's upstream edge x from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "zone1_x1_over_d", K_REAL, zone_over_d[0][1], "D", "10",
+	    "zone 1's downstream edge x from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "zone1_y0_over_d", K_REAL, zone_over_d[0][2], "D", "-3",
+	    "zone 1's lower edge y from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "zone1_y1_over_d", K_REAL, zone_over_d[0][3], "D", "3",
+	    "zone 1's upper edge y from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "zone2_x0_over_d", K_REAL, zone_over_d[1][0], "D", "-1",
+	    "zone 2's upstream edge x from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "zone2_x1_over_d", K_REAL, zone_over_d[1][1], "D", "3",
+	    "zone 2's downstream edge x from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "zone2_y0_over_d", K_REAL, zone_over_d[1][2], "D", "-1.5",
+	    "zone 2's lower edge y from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "zone2_y1_over_d", K_REAL, zone_over_d[1][3], "D", "1.5",
+	    "zone 2's upper edge y from the body's centre, over D (snapped outward to the coarser "
+	    "level's lattice)", ANY),
+	KEY("resolution", "transition_over_dx", K_REAL, transition_over_dx, "dx", "4",
+	    "margin of a zone's edge to the next zone inside it, to the body and to the domain's "
+	    "ends, in the coarser level's spacing", GE(0),
+	    .note = "at least mps.re_l_over_dx"),
 	KEY("catalyst", "interval", K_REAL, catalyst_interval, "s", NULL,
 	    "simulated time between calls of an in-situ pipeline that sets none (steps counted "
 	    "from step 0, as snapshots)", GT(0), .def_note = "1 D/U; t_end / 10 if U = 0"),
