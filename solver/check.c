@@ -139,13 +139,13 @@ enum mps_status check_case(const struct config *cfg, FILE *out, struct report *r
 	long se = config_every_steps(cfg->snapshot_interval, st->dt1);
 	long ce = config_every_steps(cfg->checkpoint_interval, st->dt1);
 	size_t active = s->p->capacity - g->n_pool;
-	double snap_bytes = (double)active * 91.0 + 4096.0;
+	double snap_bytes = (double)active * 99.0 + 4096.0;
 	long nsnap = se ? steps / se + 1 : 0;
 	fprintf(out, "\n; outputs\n;   snapshots every %ld steps: %ld files, %.2f MB each, "
 		     "%.1f MB per run\n",
 		se, nsnap, snap_bytes / 1e6, snap_bytes * (double)nsnap / 1e6);
 	fprintf(out, ";   checkpoints every %ld steps (and at the end), %.1f MB each\n", ce,
-		(double)s->p->capacity * (9 * 8 + 8 + 3) / 1e6);
+		(double)s->p->capacity * (10 * 8 + 8 + 3) / 1e6);
 	fprintf(out, ";   diagnostics.csv: one row per step, about %.1f MB per run\n",
 		(double)steps * 230.0 / 1e6);
 	for (int k = 0; k < cfg->n_pipelines; k++) {

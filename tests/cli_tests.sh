@@ -200,6 +200,22 @@ restart)
 	expect "cmp -s '$work/d/checkpoint.bin' '$work/e/checkpoint.bin'" \
 		"body: checkpoint identical through the restart and the kick"
 	expect "cmp -s '$work/d/forces.csv' '$work/e/forces.csv'" "body: forces.csv identical"
+	# a version 1 checkpoint (tests/reference/checkpoint-v1.bin: step 6 of fuzz_checkpoint.c's
+	# case, written before the particles' spacing joined the file) restarts exactly as the
+	# version 2 one this binary writes at the same step (while the first six steps' physics
+	# stays as it was, as reference_runs asks; a change there needs a new fixture)
+	sed -n '/^static const char case_text\[\] =/,/;$/p' "$src/tests/fuzz/fuzz_checkpoint.c" |
+		sed -n 's/^[^"]*"\(.*\)"[;]*$/\1/p' | sed 's/\\n/\n/g' >"$work/ck.ini"
+	ck=(--set output.snapshot_interval=50 --quiet)
+	"$bin" run "$work/ck.ini" "${ck[@]}" --steps 6 --out "$work/v2" &&
+	"$bin" run "$work/ck.ini" "${ck[@]}" --steps 8 --restart "$work/v2/checkpoint.bin"
+	expect "[ $? -eq 0 ]" "version 2: 6 steps, restart to 8"
+	cp -r "$work/v2" "$work/v1" && rm "$work/v1/checkpoint.bin"
+	cp "$src/tests/reference/checkpoint-v1.bin" "$work/v1/checkpoint.bin"
+	"$bin" run "$work/ck.ini" "${ck[@]}" --steps 8 --restart "$work/v1/checkpoint.bin"
+	expect "[ $? -eq 0 ] && cmp -s '$work/v1/checkpoint.bin' '$work/v2/checkpoint.bin'" \
+		"a version 1 checkpoint restarts bit for bit as the version 2 one"
+	expect "[ \"\$(head -c 15 '$work/v1/checkpoint.bin')\" = MPSFLOW-CKPT-v2 ]" "and is rewritten as version 2"
 	;;
 cfl_schedule)
 	common=("${small[@]}" --set geometry.body=square --set output.snapshot_interval=25

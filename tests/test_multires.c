@@ -64,33 +64,34 @@
 
 static const struct op_sel all = {MPS_MASK(MPS_FLUID), MPS_MASK(MPS_FLUID)};
 
-static void add(struct particles *p, double *l, double x, double y, double size)
+static void add(struct particles *p, double x, double y, double size)
 {
 	size_t k;
 	if (particles_add(p, x, y, MPS_FLUID, MPS_WALL_NONE, &k) != MPS_OK)
 		abort();
-	l[k] = size;
+	p->l[k] = size;
 }
 
 /* two_level = 0: the uniform fine lattice; amp: perturbation in units of each spacing */
-static void make_lattice(struct particles *p, double *l, int two_level, double amp)
+static void make_lattice(struct particles *p, int two_level, double amp)
 {
+	const double *l = p->l;
 	uint64_t seed = 12345;
 	p->count = 0;
 	if (!two_level) {
 		for (int j = -HALF_SIDE; j < HALF_SIDE; j++)
 			for (int i = -HALF_SIDE; i < HALF_SIDE; i++)
-				add(p, l, (i + 0.5) * H, (j + 0.5) * H, H);
+				add(p, (i + 0.5) * H, (j + 0.5) * H, H);
 	} else {
 		for (int j = -HALF_SIDE / 2; j < HALF_SIDE / 2; j++) {
 			for (int i = -HALF_SIDE / 2; i < HALF_SIDE / 2; i++) {
 				double x = (2 * i + 1) * H, y = (2 * j + 1) * H;
 				if (fabs(x) < ZONE * H && fabs(y) < ZONE * H) { /* four fine ones */
 					for (int c = 0; c < 4; c++)
-						add(p, l, x + (c % 2 ? 0.5 : -0.5) * H,
+						add(p, x + (c % 2 ? 0.5 : -0.5) * H,
 						    y + (c / 2 ? 0.5 : -0.5) * H, H);
 				} else {
-					add(p, l, x, y, 2 * H);
+					add(p, x, y, 2 * H);
 				}
 			}
 		}
@@ -127,10 +128,10 @@ static int at_interface(const struct particles *p, size_t k)
 static void check_search(void)
 {
 	struct particles *p = NULL;
-	double *l = calloc(CAP, sizeof *l);
-	if (particles_create(CAP, &p) != MPS_OK || !l)
+	if (particles_create(CAP, &p) != MPS_OK)
 		abort();
-	make_lattice(p, l, 1, 0.1);
+	const double *l = p->l;
+	make_lattice(p, 1, 0.1);
 	struct neighbours *nb = make_neighbours(p);
 	const struct mr_sizes s = {l, K_LAP, 2 * H};
 	size_t bad = 0, pairs = 0;
@@ -151,7 +152,6 @@ static void check_search(void)
 	      "force (%zu pairs)", bad, pairs);
 	neighbours_destroy(&nb);
 	particles_destroy(&p);
-	free(l);
 }
 
 struct field_errors {
@@ -169,10 +169,11 @@ static struct field_errors measure(int two_level, double amp)
 {
 	struct field_errors e = {0};
 	struct particles *p = NULL;
-	double *l = calloc(CAP, sizeof *l), *buf = calloc(10 * CAP, sizeof *buf);
-	if (particles_create(CAP, &p) != MPS_OK || !l || !buf)
+	double *buf = calloc(10 * CAP, sizeof *buf);
+	if (particles_create(CAP, &p) != MPS_OK || !buf)
 		abort();
-	make_lattice(p, l, two_level, amp);
+	const double *l = p->l;
+	make_lattice(p, two_level, amp);
 	struct neighbours *nb = make_neighbours(p);
 	double *f = buf, *u = f + CAP, *v = u + CAP, *qf = v + CAP, *gx = qf + CAP, *gy = gx + CAP;
 	double *div = gy + CAP, *lap = div + CAP, *n = lap + CAP, *plain = n + CAP;
@@ -229,7 +230,7 @@ static struct field_errors measure(int two_level, double amp)
 	}
 	neighbours_destroy(&nb);
 	particles_destroy(&p);
-	free(l), free(buf);
+	free(buf);
 	return e;
 }
 
@@ -269,9 +270,10 @@ static void check_ppe(void)
 	uint8_t *role = calloc(CAP, 1);
 	if (particles_create(CAP, &p) != MPS_OK || !buf || !role)
 		abort();
-	double *l = buf, *re = l + CAP, *vol = re + CAP, *src = vol + CAP, *pr = src + CAP;
+	const double *l = p->l;
+	double *re = buf, *vol = re + CAP, *src = vol + CAP, *pr = src + CAP;
 	double *exact = pr + CAP;
-	make_lattice(p, l, 1, 0.0);
+	make_lattice(p, 1, 0.0);
 	struct neighbours *nb = make_neighbours(p);
 	double n0, lambda;
 	kernel_lattice_constants(K_LAP, H, 0, &n0, &lambda);
@@ -438,12 +440,12 @@ static void check_split_merge(void)
 {
 	enum { N = 40 };
 	struct particles *p = NULL;
-	double *l = calloc(CAP, sizeof *l);
-	if (particles_create(N * 4, &p) != MPS_OK || !l)
+	if (particles_create(N * 4, &p) != MPS_OK)
 		abort();
+	const double *l = p->l;
 	uint64_t seed = 99;
 	for (int k = 0; k < N; k++) {
-		add(p, l, uniform_pm1(&seed), uniform_pm1(&seed), 2 * H * (1 + 0.1 * uniform_pm1(&seed)));
+		add(p, uniform_pm1(&seed), uniform_pm1(&seed), 2 * H * (1 + 0.1 * uniform_pm1(&seed)));
 		p->u[k] = uniform_pm1(&seed), p->v[k] = uniform_pm1(&seed);
 		p->p[k] = 100 * uniform_pm1(&seed);
 		p->id[k] = k;
@@ -461,7 +463,7 @@ static void check_split_merge(void)
 	int corners = 1;
 	for (size_t k = 0; k < N; k++) {
 		double x = p->x[k], y = p->y[k], lk = l[k];
-		CHECK(mr_split(p, l, k, &next, kids[k]) == MPS_OK, "split %zu", k);
+		CHECK(mr_split(p, k, &next, kids[k]) == MPS_OK, "split %zu", k);
 		for (int c = 0; c < 4; c++) {
 			size_t s = kids[k][c];
 			corners &= fabs(fabs(p->x[s] - x) - 0.25 * lk) < 1e-15 &&
@@ -491,10 +493,10 @@ static void check_split_merge(void)
 	size_t dummy[4];
 	size_t before = p->count;
 	double x0 = p->x[0];
-	CHECK(mr_split(p, l, 0, &next, dummy) == MPS_ERR_CAPACITY && p->count == before &&
+	CHECK(mr_split(p, 0, &next, dummy) == MPS_ERR_CAPACITY && p->count == before &&
 	      p->x[0] == x0, "a full pool: MPS_ERR_CAPACITY, nothing changed");
 	for (size_t k = 0; k < N; k++)
-		mr_merge(p, l, kids[k], 4, &next);
+		mr_merge(p, kids[k], 4, &next);
 	vol = mu = mv = cx = cy = 0;
 	size_t live = 0;
 	double back = 0.0; /* each merged particle against its parent */
@@ -519,7 +521,6 @@ static void check_split_merge(void)
 	      "merge conserves volume, momentum and centre: %.1e %.1e %.1e %.1e %.1e",
 	      vol - vol0, mu - mu0, mv - mv0, cx - cx0, cy - cy0);
 	particles_destroy(&p);
-	free(l);
 }
 
 int main(void)

@@ -24,15 +24,29 @@ MAX_SPACING_D_U = 1.0
 
 def dense_block(run, min_count=3, max_spacing_d_u=MAX_SPACING_D_U):
     """The latest block of consecutive snapshots at the series' smallest spacing, which must
-    be at most max_spacing_d_u: [(time_s, path)]. PostError when the run has fewer than
-    min_count snapshots so spaced."""
+    be at most max_spacing_d_u: [(time_s, path)]. The smallest spacing that at least
+    min_count snapshots in a row keep: a run started from another run's state (--init-from,
+    --restart) begins with a shorter gap, from its first step to the next multiple of the
+    interval, which alone is no block. PostError when the run has fewer than min_count
+    snapshots so spaced."""
     series = run.series()
     if len(series) < min_count:
         raise PostError(f"{run.path('particles.hdf.series')}: {len(series)} snapshots; a "
                         f"block of at least {min_count} closely spaced ones is needed")
     t = np.array([s[0] for s in series])
     gaps = np.diff(t)
+
+    def longest_run(close):
+        best = run_ = 0
+        for c in close:
+            run_ = run_ + 1 if c else 0
+            best = max(best, run_)
+        return best
     h = gaps.min()
+    for g in np.unique(gaps):  # ascending: the first spacing that min_count snapshots keep
+        if longest_run(gaps <= g * (1.0 + SPACING_TOL)) >= min_count - 1:
+            h = g
+            break
     if h > max_spacing_d_u * run.config.d_over_u * (1.0 + SPACING_TOL):
         raise PostError(f"{run.path('particles.hdf.series')}: snapshots at least "
                         f"{h / run.config.d_over_u:g} D/U apart; pathlines and phases want a "

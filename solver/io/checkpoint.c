@@ -8,7 +8,10 @@
 
 #include "io/io.h"
 
-static const char MAGIC[16] = "MPSFLOW-CKPT-v1";
+/* v2 adds each particle's spacing (particles.h l) after its depth; a v1 file is read with
+ * every spacing the case's dx (all its runs had one size). */
+static const char MAGIC[16] = "MPSFLOW-CKPT-v2";
+static const char MAGIC_V1[16] = "MPSFLOW-CKPT-v1";
 
 struct fingerprint {
 	double d_over_dx, dx, dt, re_n, re_g, re_l, centre_x, centre_y, length, height;
@@ -100,7 +103,7 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 	put(&w, MAGIC, sizeof MAGIC);
 	put(&w, &fp, sizeof fp);
 	put(&w, &st, sizeof st);
-	const double *reals[] = {p->x, p->y, p->u, p->v, p->p, p->n, p->nx, p->ny, p->depth};
+	const double *reals[] = {p->x, p->y, p->u, p->v, p->p, p->n, p->nx, p->ny, p->depth, p->l};
 	for (size_t k = 0; k < sizeof reals / sizeof reals[0]; k++)
 		put(&w, reals[k], p->count * sizeof(double));
 	put(&w, p->id, p->count * sizeof(int64_t));
@@ -124,12 +127,17 @@ enum mps_status checkpoint_write(const char *path, const struct sim *s, const in
 	return io_commit_file(tmp, path, r);
 }
 
-/* Magic, fingerprint and state, hashed into *h; a message naming path on failure. */
+/* Magic, fingerprint and state, hashed into *h; *version 1 or 2; a message naming path on
+ * failure. */
 static int read_header(FILE *f, uint64_t *h, const char *path, struct fingerprint *fp,
-		       struct state *st, struct report *r)
+		       struct state *st, int *version, struct report *r)
 {
 	char magic[16];
-	if (!get(f, h, magic, sizeof magic) || memcmp(magic, MAGIC, sizeof magic) != 0) {
+	int ok = get(f, h, magic, sizeof magic);
+	*version = ok && !memcmp(magic, MAGIC, sizeof magic)      ? 2
+		   : ok && !memcmp(magic, MAGIC_V1, sizeof magic) ? 1
+								  : 0;
+	if (!*version) {
 		report_fail(r, MPS_ERR_INPUT, "%s: not an mpsflow checkpoint (bad magic)", path);
 		return 0;
 	}
@@ -195,7 +203,8 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 	struct state st;
 	enum mps_status rc = MPS_ERR_INPUT;
 	int64_t *snaps = NULL;
-	if (!read_header(f, &h, path, &fp, &st, r))
+	int version = 0;
+	if (!read_header(f, &h, path, &fp, &st, &version, r))
 		goto done;
 	fingerprint_of(s, &mine);
 	if (!same_case(&fp, &mine)) {
@@ -222,10 +231,14 @@ enum mps_status checkpoint_read(const char *path, struct sim *s, int64_t **snap_
 		goto done;
 	}
 	p->count = (size_t)st.count;
-	double *reals[] = {p->x, p->y, p->u, p->v, p->p, p->n, p->nx, p->ny, p->depth};
+	double *reals[] = {p->x, p->y, p->u, p->v, p->p, p->n, p->nx, p->ny, p->depth, p->l};
+	const size_t n_reals = sizeof reals / sizeof reals[0] - (version == 1);
 	int ok = 1;
-	for (size_t k = 0; k < sizeof reals / sizeof reals[0]; k++)
+	for (size_t k = 0; k < n_reals; k++)
 		ok = ok && get(f, &h, reals[k], p->count * sizeof(double));
+	if (version == 1)
+		for (size_t i = 0; i < p->count; i++)
+			p->l[i] = s->dom.geo.dx;
 	ok = ok && get(f, &h, p->id, p->count * sizeof(int64_t));
 	ok = ok && get(f, &h, p->type, p->count) && get(f, &h, p->wall, p->count) &&
 	     get(f, &h, p->out, p->count);
@@ -294,7 +307,8 @@ enum mps_status checkpoint_peek(const char *path, struct checkpoint_info *info,
 	struct fingerprint fp;
 	struct state st;
 	enum mps_status rc = MPS_ERR_INPUT;
-	if (read_header(f, &h, path, &fp, &st, r)) {
+	int version = 0;
+	if (read_header(f, &h, path, &fp, &st, &version, r)) {
 		if (!(fp.d_over_dx >= 2) || !(fp.dt > 0) || st.step < 0) {
 			report_fail(r, MPS_ERR_INPUT, "%s: corrupt checkpoint (D/dx %g, dt %g s, "
 				    "step %lld)", path, fp.d_over_dx, fp.dt, (long long)st.step);

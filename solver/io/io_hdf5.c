@@ -188,6 +188,9 @@ static bool put_grid(struct writer *w, hid_t root, const struct particles *p,
 		d[j] = p->n[idx[j]];
 	ok = ok && put_f64(w, pd, "number_density", n, false, d);
 	for (j = 0; j < n; j++)
+		d[j] = p->l[idx[j]];
+	ok = ok && put_f64(w, pd, "size", n, false, d);
+	for (j = 0; j < n; j++)
 		k[j] = p->id[idx[j]];
 	ok = ok && put_i64(w, pd, "id", n, k);
 	for (j = 0; j < n; j++)

@@ -200,5 +200,7 @@ enum mps_status lattice_populate(const struct config *c, const struct geometry *
 			return report_fail(rep, MPS_ERR_CAPACITY, "%s: the ghost pool overran its count",
 					   c->name);
 	}
+	for (size_t k = 0; k < p->capacity; k++) /* one level: every slot at the lattice's dx */
+		p->l[k] = dx;
 	return MPS_OK;
 }

@@ -181,9 +181,9 @@ void mr_laplacian(const struct particles *p, const struct neighbours *nb, const 
 	}
 }
 
-enum mps_status mr_split(struct particles *p, double *l, size_t i, int64_t *next_id,
-			 size_t children[4])
+enum mps_status mr_split(struct particles *p, size_t i, int64_t *next_id, size_t children[4])
 {
+	double *l = p->l;
 	if (p->count + 3 > p->capacity)
 		return MPS_ERR_CAPACITY;
 	static const double corner[4][2] = {{-1.0, -1.0}, {1.0, -1.0}, {-1.0, 1.0}, {1.0, 1.0}};
@@ -208,8 +208,9 @@ enum mps_status mr_split(struct particles *p, double *l, size_t i, int64_t *next
 	return MPS_OK;
 }
 
-void mr_merge(struct particles *p, double *l, const size_t *idx, size_t m, int64_t *next_id)
+void mr_merge(struct particles *p, const size_t *idx, size_t m, int64_t *next_id)
 {
+	double *l = p->l;
 	double vol = 0.0, x = 0.0, y = 0.0, u = 0.0, v = 0.0, pr = 0.0;
 	const size_t o = idx[0];
 	const double xo = p->x[o], yo = p->y[o];

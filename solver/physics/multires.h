@@ -1,8 +1,8 @@
 /* multires.h - particles of several sizes in one system: the operators across a change of
  * size, and splitting and merging (docs/method.md section 10, the variable-resolution design).
  *
- * Every particle i has a spacing l_i (m): the lattice spacing of its level, its volume per
- * unit span V_i = l_i^2. An operator of radius ratio k (re = k l: 2.1 for the number density,
+ * Every particle i has a spacing l_i (m; particles.h p->l): the lattice spacing of its level,
+ * its volume per unit span V_i = l_i^2. An operator of radius ratio k (re = k l: 2.1 for the number density,
  * gradient and divergence, 3.1 for the Laplacian) takes for a pair the mean radius
  *     re_ij = k (l_i + l_j) / 2,
  * so that j lies within i's reach exactly when i lies within j's (the pair set is symmetric:
@@ -71,18 +71,18 @@ void mr_divergence(const struct particles *p, const struct neighbours *nb,
 void mr_laplacian(const struct particles *p, const struct neighbours *nb, const struct mr_sizes *s,
 		  struct op_sel sel, const double *f, double *lap);
 
-/* Split particle i (spacing l[i]) into four of spacing l[i] / 2 at (x +/- l/4, y +/- l/4),
+/* Split particle i (spacing p->l[i]) into four of spacing l / 2 at (x +/- l/4, y +/- l/4),
  * each with i's velocity and pressure: slot i becomes the first, three slots are appended
- * (particles_add; l[] must have the pool's capacity). Each of the four gets a new permanent
- * id from *next_id (advanced by 4). children[0..3] receive the four slots. MPS_ERR_CAPACITY,
- * with nothing changed, when the pool has fewer than three free slots. */
-enum mps_status mr_split(struct particles *p, double *l, size_t i, int64_t *next_id,
+ * (particles_add). Each of the four gets a new permanent id from *next_id (advanced by 4).
+ * children[0..3] receive the four slots. MPS_ERR_CAPACITY, with nothing changed, when the
+ * pool has fewer than three free slots. */
+enum mps_status mr_split(struct particles *p, size_t i, int64_t *next_id,
 			 size_t children[4]) MPS_MUST_CHECK;
 
 /* Merge the m particles of slots idx[0..m) (m >= 2, all fluid) into one at their
  * volume-weighted centre with the volume-weighted mean velocity and pressure and the
  * spacing sqrt(sum V): slot idx[0] holds it, with a new permanent id from *next_id; the
  * others become ghosts (MPS_GHOST, out of every sum). */
-void mr_merge(struct particles *p, double *l, const size_t *idx, size_t m, int64_t *next_id);
+void mr_merge(struct particles *p, const size_t *idx, size_t m, int64_t *next_id);
 
 #endif

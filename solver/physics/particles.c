@@ -10,7 +10,8 @@ enum mps_status particles_create(size_t capacity, struct particles **out)
 	if (!p)
 		return MPS_ERR_SYSTEM;
 	p->capacity = capacity;
-	double **reals[] = {&p->x, &p->y, &p->u, &p->v, &p->p, &p->n, &p->nx, &p->ny, &p->depth};
+	double **reals[] = {&p->x, &p->y, &p->u, &p->v, &p->p, &p->n, &p->nx, &p->ny, &p->depth,
+			    &p->l};
 	for (size_t k = 0; k < sizeof reals / sizeof reals[0]; k++)
 		*reals[k] = calloc(capacity ? capacity : 1, sizeof(double));
 	p->id = calloc(capacity ? capacity : 1, sizeof(int64_t));
@@ -34,7 +35,7 @@ void particles_destroy(struct particles **pp)
 		return;
 	struct particles *p = *pp;
 	free(p->x), free(p->y), free(p->u), free(p->v), free(p->p), free(p->n);
-	free(p->nx), free(p->ny), free(p->depth);
+	free(p->nx), free(p->ny), free(p->depth), free(p->l);
 	free(p->id), free(p->type), free(p->wall), free(p->out);
 	free(p);
 	*pp = NULL;
@@ -48,7 +49,7 @@ enum mps_status particles_add(struct particles *p, double x, double y, enum mps_
 	size_t i = p->count++;
 	p->x[i] = x, p->y[i] = y;
 	p->u[i] = p->v[i] = p->p[i] = p->n[i] = 0.0;
-	p->nx[i] = p->ny[i] = p->depth[i] = 0.0;
+	p->nx[i] = p->ny[i] = p->depth[i] = p->l[i] = 0.0;
 	p->id[i] = (int64_t)i;
 	p->type[i] = (uint8_t)type;
 	p->wall[i] = (uint8_t)wall;
@@ -69,7 +70,7 @@ enum mps_status particles_add(struct particles *p, double x, double y, enum mps_
 void particles_permute(struct particles *p, const uint32_t *perm, void *buf)
 {
 	size_t n = p->count;
-	double *reals[] = {p->x, p->y, p->u, p->v, p->p, p->n, p->nx, p->ny, p->depth};
+	double *reals[] = {p->x, p->y, p->u, p->v, p->p, p->n, p->nx, p->ny, p->depth, p->l};
 	uint8_t *bytes[] = {p->type, p->wall, p->out};
 	for (size_t a = 0; a < sizeof reals / sizeof reals[0]; a++)
 		PERMUTE(reals[a], double);

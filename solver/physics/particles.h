@@ -36,6 +36,8 @@ struct particles {
 	double *n;       /* particle number density (dimensionless, kernel sum) */
 	double *nx, *ny; /* wall outward normal of the boundary line, for W1/WD (unit) */
 	double *depth;   /* distance behind the wall line for WD, 0 for W1 (m) */
+	double *l;       /* m: the particle's spacing, its level's dx (volume l^2 per unit span;
+			    docs/method.md 10); dx everywhere in a uniform case */
 	int64_t *id;     /* permanent id */
 	uint8_t *type;   /* enum mps_type */
 	uint8_t *wall;   /* enum mps_wall_kind */

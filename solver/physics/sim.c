@@ -180,7 +180,7 @@ void sim_destroy(struct sim **ps)
 
 /* Bytes per particle slot of each array set (the arrays are allocated in particles.c,
  * neighbours.c, ppe.c, amg.c and workspace_create above; keep these in step with them). */
-#define MEM_PARTICLES (9 * sizeof(double) + sizeof(int64_t) + 3)    /* x..depth, id, 3 bytes */
+#define MEM_PARTICLES (10 * sizeof(double) + sizeof(int64_t) + 3)   /* x..depth, l, id, 3 bytes */
 #define MEM_WORKSPACE (18 * sizeof(double) + 1 + sizeof(uint32_t) + 8) /* scratch, role, perm */
 #define MEM_NEIGHBOURS (5 * sizeof(uint32_t) + 2 * sizeof(double))  /* per slot, lists apart */
 #define MEM_PPE_VECTORS (3 * sizeof(uint32_t) + 7 * sizeof(double)) /* row_start, particle,

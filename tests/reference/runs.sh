@@ -12,7 +12,10 @@
 # longer record), and for means.hdf and every snapshot the sha256 of their content
 # (h5hash.py: HDF5 object headers carry modification times). One thread (results do not depend on it:
 # cli_threads). tests/reference/hashes.sha256 holds this script's output at the reference
-# commit (a098e40); ctest -R reference_runs compares. REFERENCE_HASH_ONLY=1 hashes the outputs
+# commit (a098e40), its checkpoint and snapshot lines rewritten when the particles' spacing
+# joined both files (checkpoint v2, the snapshots' `size` array; every other file's hash
+# unchanged, and each snapshot without `size` hashes as at a098e40); ctest -R reference_runs
+# compares. REFERENCE_HASH_ONLY=1 hashes the outputs
 # already in WORK_DIR without running (MPSFLOW is then unused).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
