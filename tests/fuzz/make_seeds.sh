@@ -8,6 +8,8 @@
 #                restart from step 4 would leave them; the reader keeps the later ones); and
 #                the file with its last row cut short
 #   centreline, surface   that run's centreline.csv and surface_pressure.csv
+#   checkpoint/v1-step6.ckpt is kept by hand, not rewritten: step 6 as version 1 wrote it
+#                (before the particles' spacing joined the checkpoint), for the reader's v1 path
 # The case seeds are cases/*.ini themselves (the tests pass cases/ as a second corpus) and
 # the hand-written files in corpus/case (overrides after a NUL byte, [catalyst.NAME]).
 set -euo pipefail
