@@ -224,6 +224,15 @@ static inline double matrix_term(enum mps_ppe_laplacian form, double r2, double 
 	return coef * kernel_hl_weight(r, re);
 }
 
+/* Whether a pair (i, j) within reach lies within its own radius: always for one size. */
+static inline int pair_within(const struct ppe_matrix *m, size_t i, uint32_t j, double r2)
+{
+	if (!m->re_at)
+		return 1;
+	double re = 0.5 * (m->re_at[i] + m->re_at[j]);
+	return r2 < re * re;
+}
+
 /* The entry of a pair (i, j) within reach: 0 when the pair lies beyond its own radius (sizes
  * differ), else 1 with *aij. One size: matrix_term at the matrix's radius. */
 static inline int pair_entry(const struct ppe_matrix *m, size_t i, uint32_t j, double r2,
@@ -233,9 +242,9 @@ static inline int pair_entry(const struct ppe_matrix *m, size_t i, uint32_t j, d
 		*aij = matrix_term(m->form, r2, m->re, m->coef);
 		return 1;
 	}
-	double re = 0.5 * (m->re_at[i] + m->re_at[j]);
-	if (r2 >= re * re)
+	if (!pair_within(m, i, j, r2))
 		return 0;
+	double re = 0.5 * (m->re_at[i] + m->re_at[j]);
 	*aij = m->coef * m->vol_at[i] * m->vol_at[j] * kernel_w(sqrt(r2), re) *
 	       (m->re_at[i] * m->re_at[j] / (re * re));
 	return 1;
@@ -263,16 +272,18 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 		     double p_out, double eps_rel)
 {
 	struct ppe_csr *a = &s->a;
-	const double re_l = mat->re;
+	const struct ppe_matrix mx = *mat;
+	const enum mps_ppe_laplacian form = mx.form;
+	const double re_l = mx.re, coef = mx.coef;
+	const int sized = mx.re_at != NULL; /* particles of several sizes (multires.h) */
 	size_t n = number_unknowns(s, p, role);
 	a->row_start[0] = 0;
 #pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++) {
 		size_t i = a->particle[r];
 		uint32_t c = 1;
-		double aij;
 		NEIGHBOURS_PAIRS(q, nb, p, i, re_l, role[q.j] == PPE_UNKNOWN)
-			c += (uint32_t)pair_entry(mat, i, q.j, q.r2, &aij);
+			c += !sized || pair_within(&mx, i, q.j, q.r2);
 		a->row_start[r + 1] = c;
 	}
 	for (size_t r = 0; r < n; r++)
@@ -300,7 +311,9 @@ static void assemble(struct ppe *s, const struct particles *p, const struct neig
 			NEIGHBOURS_PAIRS(q, nb, p, i, re_l, role[q.j] != PPE_NONE)
 			{
 				double aij;
-				if (!pair_entry(mat, i, q.j, q.r2, &aij))
+				if (!sized)
+					aij = matrix_term(form, q.r2, re_l, coef);
+				else if (!pair_entry(&mx, i, q.j, q.r2, &aij))
 					continue;
 				if (q.k >= k_in && !m_in)
 					m_in = m;
