@@ -311,6 +311,16 @@ STAB_FIELDS = ["re", "cfl", "scheme", "start", "status", "criterion", "reached_d
                "voids_below_0_9", "voids_near_body", "voids_on_centreline", "message"]
 
 
+def conv(key, value):
+    """A CSV field back to the type the rows carry (the plot formats numbers)."""
+    if not isinstance(value, str):
+        return value
+    try:
+        return int(value) if key in ("re", "d_over_dx") else float(value)
+    except ValueError:
+        return value
+
+
 def write_csv(path, rows, fields):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w", newline="") as f:
@@ -390,6 +400,21 @@ def record_cell(re_, n, cfl, scheme, ref):
     return row
 
 
+def cell_cpu(folder, add=0.0):
+    """The CPU seconds a cell's pieces have used, kept in its folder (cpu_s.txt) so that a
+    resumed or tabulated cell (--no-run) reports all of them; add: this piece's."""
+    path = os.path.join(folder, "cpu_s.txt")
+    total = 0.0
+    if os.path.exists(path):
+        with open(path) as f:
+            total = float(f.read().strip() or 0.0)
+    if add:
+        total += add
+        with open(path, "w") as f:
+            f.write(f"{total!r}\n")
+    return total if os.path.exists(path) else math.nan
+
+
 def accuracy_cell(re_, n, cfl, scheme, scales, dev, ref, no_run=False):
     d, u = scales[re_]
     du = d / u
@@ -405,9 +430,9 @@ def accuracy_cell(re_, n, cfl, scheme, scales, dev, ref, no_run=False):
         s = summary(folder) or {}
         done = s.get("t_end_over_d_u", 0) * du >= t_stop * (1 - 1e-12)
         if s.get("exit_code") == 3 and s.get("t_end_over_d_u", 0) * du > t_start:
-            row.update(classify(folder, 3, math.nan, t_start, du), accuracy="failed")
+            row.update(classify(folder, 3, cell_cpu(folder), t_start, du), accuracy="failed")
         elif done and s.get("exit_code") == 0:
-            row.update(classify(folder, 0, math.nan, t_start, du))
+            row.update(classify(folder, 0, cell_cpu(folder), t_start, du))
             judge(row, window_stats(folder, t_start), ref, re_)
         else:
             reached = max(0.0, s.get("t_end_over_d_u", 0) - T_DEV) if s else 0.0
@@ -439,7 +464,7 @@ def accuracy_cell(re_, n, cfl, scheme, scales, dev, ref, no_run=False):
                    ["--init-from", os.path.join(dev, "checkpoint.bin")]
         rc, c = run(cmd, os.path.join(folder, f"log-{int(time.time())}.txt"))
         wall += float((summary(folder) or {}).get("wall_s", 0.0))
-        cpu += c
+        cpu = cell_cpu(folder, c)
         if rc != 0:
             break
     row.update(classify(folder, rc, cpu, t_start, du))
@@ -481,8 +506,26 @@ def accuracy(args):
                             futs.append(pool.submit(accuracy_cell, r, n, c, s, scales, devs[r], ref,
                                                     args.no_run))
         rows = [f.result() for f in futs]
-    write_csv(os.path.join(ROOT, "results", "stability", "map-accuracy.csv"), rows, ACC_FIELDS)
-    plot_accuracy(rows)
+    # the cells not asked for this time keep their rows (--re, --d-over-dx); a recomputed
+    # row without CPU seconds (a cell finished before they were kept) keeps the old figure
+    path = os.path.join(ROOT, "results", "stability", "map-accuracy.csv")
+    old = {}
+    if os.path.exists(path):
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                old[(int(r["re"]), int(r["d_over_dx"]), float(r["cfl"]), r["scheme"])] = r
+    for r in rows:
+        o = old.pop((r["re"], r["d_over_dx"], r["cfl"], r["scheme"]), None)
+        if o and not (r.get("cpu_s", math.nan) == r.get("cpu_s", math.nan)) and o.get("cpu_s") \
+                and o["cpu_s"] != "nan":
+            r["cpu_s"], r["s_per_d_u"] = float(o["cpu_s"]), float(o["s_per_d_u"])
+    order = {(r["re"], r["d_over_dx"], r["cfl"], r["scheme"]): r for r in rows}
+    for k, o in old.items():
+        order[k] = {f: o[f] for f in ACC_FIELDS if f in o}
+    rows = [order[k] for k in sorted(order, key=lambda k: (k[1], k[0], -k[2],
+                                                           list(SCHEMES).index(k[3])))]
+    write_csv(path, rows, ACC_FIELDS)
+    plot_accuracy([{k: conv(k, v) for k, v in r.items() if v != ""} for r in rows])
 
 
 def noise_cell(name, opts, scales, dev):
