@@ -1683,10 +1683,10 @@ def report(out, command, results, sources, table_md, runs_rows):
             lines.append(f"- {ROLE_TEXT[role]}: {desc}")
     coarse = [m for m in sources.used_coarse.values()]
     if coarse:
-        lines += ["", "Figures marked *coarse* read a coarse run the command made because the "
-                  "committed results hold no field or snapshots for them "
-                  "(results/extracts/ has none yet); the D/dx = 25 extracts "
-                  "(docs/figures.md) replace them."]
+        lines += ["", "Figures marked *coarse* read a coarse run the command made because "
+                  "neither the committed results nor their extracts (results/extracts/) hold "
+                  "a field or snapshots for them; an extract of a D/dx = 25 run "
+                  "(docs/figures.md) replaces it."]
     lines += ["", "| Fig | caption (the paper's) | drawn from |", "|---|---|---|"]
     for fig, res in results:
         if res.get("png"):

@@ -617,14 +617,16 @@ def short():
     if r.returncode != 0:
         return
     figs = check_figures(out, "no RUN")
-    check(all(figs[n]["coarse"] for n in ("4", "14", "18")) and
-          not any(figs[n]["coarse"] for n in ("5", "6", "7", "8", "9", "10", "13", "19")),
-          "no RUN: Figs 4, 14, 18 from the coarse runs (labelled coarse), the others from the "
-          "committed results")
+    check(figs["4"]["coarse"] and
+          not any(figs[n]["coarse"] for n in ("5", "6", "7", "8", "9", "10", "13", "14", "18",
+                                              "19")),
+          "no RUN: Fig 4 from the coarse channel run (labelled coarse), Figs 14 and 18 from the "
+          "committed D/dx = 25 extracts, the others from the committed results")
     with open(os.path.join(out, "README.md"), encoding="utf-8") as f:
         rep = f.read()
-    check(all(f"{os.path.basename(figs[n]['png'])}) (coarse)" in rep for n in ("4", "14", "18")),
-          "no RUN: the report's list marks Figs 4, 14, 18 coarse")
+    check(f"{os.path.basename(figs['4']['png'])}) (coarse)" in rep and
+          f"{os.path.basename(figs['14']['png'])}) (coarse)" not in rep,
+          "no RUN: the report's list marks Fig 4 coarse, Fig 14 not")
     with open(os.path.join(out, "table1.csv"), encoding="utf-8") as f, \
             open(os.path.join(SRC, "docs", "table1.csv"), encoding="utf-8") as g:
         check(f.read() == g.read(), "Table 1: table1.csv equals docs/table1.csv (bench/table1.py)")
@@ -633,6 +635,11 @@ def short():
               "--quiet"])
     check(r2.returncode == 0 and "coarse run (" not in r2.stderr,
           "a second call reuses the coarse runs (no mpsflow run)")
+    # the short Re = 40 and 200 runs, which the extracts made unnecessary above
+    for role in ("re40", "re200"):
+        r = run([sys.executable, FIGURES, "--coarse", "short", "--runs", RUNS, "--coarse-run",
+                 role, "--quiet"])
+        check(r.returncode == 0, f"--coarse-run {role} --coarse short: exit 0")
     # the runs themselves as RUNs, with a committed Re = 1000 result
     out2 = os.path.join(WORK, "given")
     given = [os.path.join(RUNS, n) for n in ("channel-short", "square-re40-short",
