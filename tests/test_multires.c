@@ -35,6 +35,8 @@
  *    below twice that as a regression bound; eight defect corrections with the consistent
  *    operator (the least-squares Laplacian times the row factor; docs/method.md 10.3)
  *    bring P within 1e-3 of its range and grad P within 2 % (measured 1.5e-4 and 0.97 %);
+ *    BiCGSTAB on that operator preconditioned by the symmetric solve, three iterations
+ *    (seven solves), within 1e-3 (measured 1.0e-4, where a fourth stays: K's own error);
  *  - split and merge: volume, momentum (sum V u, sum V v) and the volume-weighted centre
  *    conserved to 1e-14 relative; children on the corners of a square of side l/2; new
  *    permanent ids, unique; a pool without room is MPS_ERR_CAPACITY with nothing changed. */
@@ -261,6 +263,53 @@ static void check_operators(void)
 	}
 }
 
+/* The consistent operator K (the least-squares Laplacian times each row's factor, the sign
+ * of the PPE's rows) and the symmetric matrix's solve, over vectors in particle slots (zero
+ * but at the unknowns): the pieces of BiCGSTAB on K preconditioned by A below. */
+struct krylov {
+	const struct particles *p;
+	const struct neighbours *nb;
+	const struct mr_sizes *sl;
+	const uint8_t *role;
+	const double *fac; /* R_i */
+	double *field, *lap;
+	struct ppe *ppe;
+	const struct ppe_matrix *m;
+	struct report *rep;
+	int solves;
+};
+
+static void k_apply(struct krylov *k, const double *v, double *out)
+{
+	for (size_t i = 0; i < k->p->count; i++)
+		k->field[i] = k->role[i] == PPE_UNKNOWN ? v[i] : 0.0;
+	mr_laplacian(k->p, k->nb, k->sl, all, k->field, k->lap);
+	for (size_t i = 0; i < k->p->count; i++)
+		out[i] = k->role[i] == PPE_UNKNOWN ? -k->fac[i] * k->lap[i] : 0.0;
+}
+
+static void m_apply(struct krylov *k, const double *v, double *out)
+{
+	struct ppe_stats st;
+	for (size_t i = 0; i < k->p->count; i++)
+		out[i] = 0.0;
+	if (ppe_solve(k->ppe, k->p, k->nb, k->m, k->role, v, 0.0, 0.0, out, &st, k->rep) != MPS_OK)
+		abort();
+	for (size_t i = 0; i < k->p->count; i++)
+		if (k->role[i] != PPE_UNKNOWN)
+			out[i] = 0.0;
+	k->solves++;
+}
+
+static double k_dot(const struct krylov *k, const double *a, const double *b)
+{
+	double s = 0.0;
+	for (size_t i = 0; i < k->p->count; i++)
+		if (k->role[i] == PPE_UNKNOWN)
+			s += a[i] * b[i];
+	return s;
+}
+
 /* The PPE of the two-level lattice: unknowns inside |x|, |y| < 20 h, Dirichlet (P exact)
  * outside; the source of P = x^2 + y^2 from each row's local second moment. */
 static void check_ppe(void)
@@ -426,6 +475,53 @@ static void check_ppe(void)
 				CHECK(e2 < 1e-3 && g2 < 0.02, "8 corrections: P within 1e-3 of its "
 				      "range (%.2e), grad P within 2 %% (%.2e)", e2, g2);
 		}
+		/* BiCGSTAB on K, right-preconditioned by the symmetric matrix's solve, from the
+		 * symmetric solution: K x = src0 - K_D exact (the Dirichlet particles' share) */
+		const size_t np = p->count;
+		double *w = calloc(10 * np, sizeof *w);
+		double *xk = w, *b = xk + np, *r = b + np, *rh = r + np, *pv = rh + np, *v = pv + np;
+		double *y = v + np, *z = y + np, *t = z + np, *sv = t + np;
+		struct krylov k = {p, nb, &sl, role, fac, calloc(np, sizeof(double)),
+				   calloc(np, sizeof(double)), ppe, &m, &rep, 0};
+		for (size_t i = 0; i < np; i++) /* K of the Dirichlet values alone */
+			k.field[i] = role[i] == PPE_UNKNOWN ? 0.0 : exact[i];
+		mr_laplacian(p, nb, &sl, all, k.field, k.lap);
+		for (size_t i = 0; i < np; i++)
+			b[i] = role[i] == PPE_UNKNOWN ? src0[i] + fac[i] * k.lap[i] : 0.0;
+		m_apply(&k, src, xk); /* the symmetric solution */
+		k_apply(&k, xk, r);
+		for (size_t i = 0; i < np; i++)
+			r[i] = b[i] - r[i], rh[i] = r[i], pv[i] = v[i] = 0.0;
+		double rho = 1.0, alpha = 1.0, omega = 1.0, e_k = 1.0;
+		for (int it = 1; it <= 3; it++) {
+			double rho1 = k_dot(&k, rh, r), beta = rho1 / rho * alpha / omega;
+			for (size_t i = 0; i < np; i++)
+				pv[i] = r[i] + beta * (pv[i] - omega * v[i]);
+			m_apply(&k, pv, y);
+			k_apply(&k, y, v);
+			alpha = rho1 / k_dot(&k, rh, v);
+			for (size_t i = 0; i < np; i++)
+				sv[i] = r[i] - alpha * v[i];
+			m_apply(&k, sv, z);
+			k_apply(&k, z, t);
+			omega = k_dot(&k, t, sv) / k_dot(&k, t, t);
+			for (size_t i = 0; i < np; i++) {
+				xk[i] += alpha * y[i] + omega * z[i];
+				r[i] = sv[i] - omega * t[i];
+			}
+			rho = rho1;
+			e_k = 0.0;
+			for (size_t i = 0; i < np; i++)
+				if (role[i] == PPE_UNKNOWN)
+					e_k = fmax(e_k, fabs(xk[i] - exact[i]) / range);
+			printf("PPE, two sizes, BiCGSTAB on K, iteration %d (%d SPD solves): P off by "
+			       "%.2e of its range\n", it, k.solves, e_k);
+		}
+		/* measured 1.0e-4: the floor of K's own error (a fourth iteration stays at 1.2e-4),
+		 * which the defect correction approaches in eight solves */
+		CHECK(e_k < 1e-3, "BiCGSTAB on K, 3 iterations (7 SPD solves): P within 1e-3 of its "
+		      "range (%.2e)", e_k);
+		free(w), free(k.field), free(k.lap);
 		free(lap), free(s2), free(fac);
 	}
 	free(gx), free(gy), free(src0);
