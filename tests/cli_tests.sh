@@ -200,7 +200,7 @@ restart)
 	expect "cmp -s '$work/d/checkpoint.bin' '$work/e/checkpoint.bin'" \
 		"body: checkpoint identical through the restart and the kick"
 	expect "cmp -s '$work/d/forces.csv' '$work/e/forces.csv'" "body: forces.csv identical"
-	# a version 1 checkpoint (tests/reference/checkpoint-v1.bin: step 6 of fuzz_checkpoint.c's
+	# a version 1 checkpoint (tests/fuzz/corpus/checkpoint/v1-step6.ckpt, kept by make_seeds.sh: step 6 of fuzz_checkpoint.c's
 	# case, written before the particles' spacing joined the file) restarts exactly as the
 	# version 2 one this binary writes at the same step (while the first six steps' physics
 	# stays as it was, as reference_runs asks; a change there needs a new fixture)
@@ -211,7 +211,7 @@ restart)
 	"$bin" run "$work/ck.ini" "${ck[@]}" --steps 8 --restart "$work/v2/checkpoint.bin"
 	expect "[ $? -eq 0 ]" "version 2: 6 steps, restart to 8"
 	cp -r "$work/v2" "$work/v1" && rm "$work/v1/checkpoint.bin"
-	cp "$src/tests/reference/checkpoint-v1.bin" "$work/v1/checkpoint.bin"
+	cp "$src/tests/fuzz/corpus/checkpoint/v1-step6.ckpt" "$work/v1/checkpoint.bin"
 	"$bin" run "$work/ck.ini" "${ck[@]}" --steps 8 --restart "$work/v1/checkpoint.bin"
 	expect "[ $? -eq 0 ] && cmp -s '$work/v1/checkpoint.bin' '$work/v2/checkpoint.bin'" \
 		"a version 1 checkpoint restarts bit for bit as the version 2 one"
