@@ -200,10 +200,11 @@ restart)
 	expect "cmp -s '$work/d/checkpoint.bin' '$work/e/checkpoint.bin'" \
 		"body: checkpoint identical through the restart and the kick"
 	expect "cmp -s '$work/d/forces.csv' '$work/e/forces.csv'" "body: forces.csv identical"
-	# a version 1 checkpoint (tests/fuzz/corpus/checkpoint/v1-step6.ckpt, kept by make_seeds.sh: step 6 of fuzz_checkpoint.c's
-	# case, written before the particles' spacing joined the file) restarts exactly as the
-	# version 2 one this binary writes at the same step (while the first six steps' physics
-	# stays as it was, as reference_runs asks; a change there needs a new fixture)
+	# a version 1 checkpoint (the fuzz seed tests/fuzz/corpus/checkpoint/v1-step6.ckpt, which
+	# make_seeds.sh keeps: step 6 of fuzz_checkpoint.c's case, written before the particles'
+	# spacing joined the file) restarts exactly as the version 2 one this binary writes at the
+	# same step (while the first six steps' physics stays as it was, as reference_runs asks; a
+	# change there needs a new seed)
 	sed -n '/^static const char case_text\[\] =/,/;$/p' "$src/tests/fuzz/fuzz_checkpoint.c" |
 		sed -n 's/^[^"]*"\(.*\)"[;]*$/\1/p' | sed 's/\\n/\n/g' >"$work/ck.ini"
 	ck=(--set output.snapshot_interval=50 --quiet)
