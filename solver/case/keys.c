@@ -22,6 +22,12 @@ const char *const config_kind_names[] = { "real", "integer", "integer", "integer
 	  .size = sizeof(((struct config *)0)->member), .unit = (un), .def = (df),             \
 	  .meaning = (mean), __VA_ARGS__ }
 
+/* One edge of a refined zone: resolution.zoneK_E_over_d, zone_over_d[K - 1][e]. */
+#define ZONE_KEY(k, e, edge, what, df)                                                       \
+	KEY("resolution", "zone" #k "_" edge "_over_d", K_REAL, zone_over_d[(k) - 1][e], "D", df, \
+	    "zone " #k "'s " what " from the body's centre, over D (snapped outward to the "     \
+	    "coarser level's lattice)", ANY)
+
 static const char *const xbc_words[] = { "inflow_outflow", "periodic", NULL };
 static const char *const ybc_words[] = { "slip_wall", "noslip_wall", "periodic", NULL };
 static const char *const initial_words[] = { "rest", "uniform", "taylor_green", NULL };
@@ -237,30 +243,14 @@ const struct key config_keys[] = {
 	    "refined zones nested around the body, each at twice the particles across D of the "
 	    "one around it (docs/method.md 10); 0 = uniform. Reported by check; run refuses "
 	    "them until the time step takes them", CC(0, 2)),
-	KEY("resolution", "zone1_x0_over_d", K_REAL, zone_over_d[0][0], "D", "-2",
-	    "zone 1's upstream edge x from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
-	KEY("resolution", "zone1_x1_over_d", K_REAL, zone_over_d[0][1], "D", "10",
-	    "zone 1's downstream edge x from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
-	KEY("resolution", "zone1_y0_over_d", K_REAL, zone_over_d[0][2], "D", "-3",
-	    "zone 1's lower edge y from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
-	KEY("resolution", "zone1_y1_over_d", K_REAL, zone_over_d[0][3], "D", "3",
-	    "zone 1's upper edge y from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
-	KEY("resolution", "zone2_x0_over_d", K_REAL, zone_over_d[1][0], "D", "-1",
-	    "zone 2's upstream edge x from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
-	KEY("resolution", "zone2_x1_over_d", K_REAL, zone_over_d[1][1], "D", "3",
-	    "zone 2's downstream edge x from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
-	KEY("resolution", "zone2_y0_over_d", K_REAL, zone_over_d[1][2], "D", "-1.5",
-	    "zone 2's lower edge y from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
-	KEY("resolution", "zone2_y1_over_d", K_REAL, zone_over_d[1][3], "D", "1.5",
-	    "zone 2's upper edge y from the body's centre, over D (snapped outward to the coarser "
-	    "level's lattice)", ANY),
+	ZONE_KEY(1, 0, "x0", "upstream edge x", "-2"),
+	ZONE_KEY(1, 1, "x1", "downstream edge x", "10"),
+	ZONE_KEY(1, 2, "y0", "lower edge y", "-3"),
+	ZONE_KEY(1, 3, "y1", "upper edge y", "3"),
+	ZONE_KEY(2, 0, "x0", "upstream edge x", "-1"),
+	ZONE_KEY(2, 1, "x1", "downstream edge x", "3"),
+	ZONE_KEY(2, 2, "y0", "lower edge y", "-1.5"),
+	ZONE_KEY(2, 3, "y1", "upper edge y", "1.5"),
 	KEY("resolution", "transition_over_dx", K_REAL, transition_over_dx, "dx", "4",
 	    "margin of a zone's edge to the next zone inside it, to the body and to the domain's "
 	    "ends, in the coarser level's spacing", GE(0),
