@@ -21,7 +21,8 @@
  *    interface included, perfect and perturbed lattices; the largest error relative to the
  *    exact value is at most twice the uniform fine lattice's (both at round-off: a floor of
  *    1e-12 stands for round-off, the differences f_j - f_i carry ~1e-16 of |f|);
- *  - Laplacian of q = x^2 + 3 y^2 + x y + linear (lap q = 8): likewise exact;
+ *  - Laplacian of q = x^2 + 3 y^2 + x y + linear (lap q = 8): likewise exact, with a floor
+ *    of 1e-9 for round-off (a second derivative from differences of ~1e-2);
  *  - that the interface is a real test: the uniform MPS Laplacian (lattice n0 and lambda of
  *    the particle's own size, the pair radius, volume weights) is off there by more than 5 %
  *    at the coarse side, where the exact forms above are not;
@@ -30,7 +31,7 @@
  *    perfect two-level lattice, P = x^2 + y^2 (its source from each row's local second
  *    moment) satisfies to 1e-9 of the source every row with only particles of its size
  *    within the largest reach (6.2 h) and its whole stencil inside the square;
- *    the rows at the size change are not consistent (measured, printed: up to 3 times
+ *    the rows at the size change are not consistent (measured, printed: up to 2.4 times
  *    their source), and the solution's error, 0.22 of P's range when written, is held
  *    below twice that as a regression bound; eight defect corrections with the consistent
  *    operator (the least-squares Laplacian times the row factor; docs/method.md 10.3)
