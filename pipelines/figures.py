@@ -21,6 +21,8 @@ from its checkpoint on the next call)."""
 import argparse
 import configparser
 import csv
+import gzip
+import io
 import json
 import math
 import os
@@ -517,17 +519,32 @@ def fmt(v):
     return "nan" if not math.isfinite(v) else f"{float(v):.10g}"
 
 
+# A figure's CSV above this size is written gzipped (NAME.csv.gz, no time stamp in the
+# header, so the same data give the same bytes): the D/dx = 25 field figures' data run to
+# 7 MB as text, and the report is committed.
+CSV_GZIP_BYTES = 5_000_000
+
+
 def write_csv(out, name, comment, header, rows, digits=10):
+    buf = io.StringIO()
+    buf.write("# " + comment.replace("\n", " ") + "\n")
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([fmt(v) if digits == 10 or not isinstance(v, float)
+                    else ("nan" if not math.isfinite(v) else f"{v:.{digits}g}")
+                    for v in r])
+    data = buf.getvalue().encode("utf-8")
     path = os.path.join(out, name + ".csv")
+    for stale in (path, path + ".gz"):
+        if os.path.exists(stale):
+            os.remove(stale)
+    if len(data) > CSV_GZIP_BYTES:
+        path += ".gz"
+        data = gzip.compress(data, mtime=0)
     tmp = path + ".tmp"
-    with open(tmp, "w", newline="", encoding="utf-8") as f:
-        f.write("# " + comment.replace("\n", " ") + "\n")
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(header)
-        for r in rows:
-            w.writerow([fmt(v) if digits == 10 or not isinstance(v, float)
-                        else ("nan" if not math.isfinite(v) else f"{v:.{digits}g}")
-                        for v in r])
+    with open(tmp, "wb") as f:
+        f.write(data)
     os.replace(tmp, path)
     return path
 
@@ -1354,7 +1371,9 @@ def draw_fig3(ctx, fig):
 
 
 def csv_column(path, name):
-    with open(path, encoding="utf-8") as f:
+    """A column of a figure's CSV (write_csv's, gzipped or not)."""
+    with (gzip.open(path, "rt", encoding="utf-8") if path.endswith(".gz")
+          else open(path, encoding="utf-8")) as f:
         rows = list(csv.reader(ln for ln in f if not ln.startswith("#")))
     k = rows[0].index(name)
     return np.array([float(r[k]) for r in rows[1:]])

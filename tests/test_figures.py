@@ -71,8 +71,10 @@ def close(a, b, rel=1e-9, abs_=1e-14):
 
 
 def read_csv(path):
-    """A '#'-commented CSV as (header, rows of strings), read without the module."""
-    with open(path, encoding="utf-8") as f:
+    """A '#'-commented CSV (or CSV.gz) as (header, rows of strings), read without the
+    module."""
+    with (gzip.open(path, "rt", encoding="utf-8") if path.endswith(".gz")
+          else open(path, encoding="utf-8")) as f:
         rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
     return rows[0], rows[1:]
 
