@@ -233,15 +233,11 @@ static inline int pair_within(const struct ppe_matrix *m, size_t i, uint32_t j, 
 	return r2 < re * re;
 }
 
-/* The entry of a pair (i, j) within reach: 0 when the pair lies beyond its own radius (sizes
- * differ), else 1 with *aij. One size: matrix_term at the matrix's radius. */
+/* The entry of a pair (i, j) within reach where sizes differ (re_at set): 0 when the pair
+ * lies beyond its own radius, else 1 with *aij. (One size: matrix_term.) */
 static inline int pair_entry(const struct ppe_matrix *m, size_t i, uint32_t j, double r2,
 			     double *aij)
 {
-	if (!m->re_at) {
-		*aij = matrix_term(m->form, r2, m->re, m->coef);
-		return 1;
-	}
 	if (!pair_within(m, i, j, r2))
 		return 0;
 	double re = 0.5 * (m->re_at[i] + m->re_at[j]);
