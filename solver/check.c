@@ -16,53 +16,43 @@
 #include "physics/sim.h"
 
 /* The refined zones (resolution.levels > 0; docs/method.md 10) as check reports them:
- * each level's spacing and zone (snapped outward to the coarser level's spacing from the
- * body's centre), its fluid particles counted by area (level 0: the uniform layout's count
- * less what the zones take), the time step of the finest level and the particle-steps per
- * D/U, beside the uniform case at the finest D/dx. */
-static void report_zones(const struct config *cfg, const struct sim *s, double mem_total,
-			 FILE *out)
+ * each level's spacing and zone (the cells it refines: the case's box snapped outward to
+ * the coarser level's cell edges) and its fluid particles as laid out, the time step of
+ * the finest level and the particle-steps per D/U, beside the uniform case at the finest
+ * D/dx. */
+static void report_zones(const struct config *cfg, const struct sim *s, FILE *out)
 {
 	const int levels = cfg->resolution_levels;
 	const struct geometry *g = &s->dom.geo;
 	const double D = cfg->d, dx0 = g->dx, du = cfg->d / cfg->u;
-	const double body = cfg->body == MPS_BODY_SQUARE ? D * D : 0.0;
-	double area[3] = {0.0, 0.0, 0.0}, box[3][4] = {{0.0}};
-	for (int k = 1; k <= levels; k++) {
-		const double h = dx0 / (1 << (k - 1)); /* the coarser level's spacing */
-		for (int e = 0; e < 4; e++) {
-			double v = cfg->zone_over_d[k - 1][e] * D / h;
-			box[k][e] = (e % 2 ? ceil(v - 1e-9) : floor(v + 1e-9)) * h / D;
-		}
-		area[k] = (box[k][1] - box[k][0]) * (box[k][3] - box[k][2]) * D * D;
-	}
-	double n[3], total = 0.0;
-	n[0] = (double)g->n_fluid0 - (area[1] - body) / (dx0 * dx0);
-	for (int k = 1; k <= levels; k++) {
-		const double h = dx0 / (1 << k);
-		n[k] = (area[k] - (k < levels ? area[k + 1] : body)) / (h * h);
-	}
+	const double uniform0 = (double)((s->dom.lattice.c1 - s->dom.lattice.c0 + 1) *
+					 (s->dom.lattice.r1 - s->dom.lattice.r0 + 1));
+	double total = 0.0;
 	fprintf(out, "\n; resolution: %d refined zone%s (docs/method.md 10; `run` does not take "
 		     "them yet)\n", levels, levels > 1 ? "s" : "");
 	for (int k = 0; k <= levels; k++) {
-		total += n[k];
+		total += (double)g->n_level[k];
 		fprintf(out, ";   level %d: D/dx = %g, dx = %.9g m, ", k, cfg->d_over_dx * (1 << k),
 			dx0 / (1 << k));
 		if (k == 0)
 			fprintf(out, "the rest of the domain");
 		else
 			fprintf(out, "zone x/D [%g, %g], y/D [%g, %g] from the body's centre",
-				box[k][0], box[k][1], box[k][2], box[k][3]);
-		fprintf(out, ": about %.0f fluid particles\n", n[k]);
+				(g->zone[k - 1][0] - cfg->centre_x) / D,
+				(g->zone[k - 1][1] - cfg->centre_x) / D,
+				(g->zone[k - 1][2] - cfg->centre_y) / D,
+				(g->zone[k - 1][3] - cfg->centre_y) / D);
+		fprintf(out, ": %zu fluid particles\n", g->n_level[k]);
 	}
 	const double f = 1 << levels;
-	const double uniform = (double)g->n_fluid0 * f * f; /* the whole domain at the finest */
+	/* uniform at the finest: the laid-out region less the body, by area */
+	const double body = cfg->body == MPS_BODY_SQUARE ? D * D : 0.0;
+	const double uniform = (uniform0 * dx0 * dx0 - body) * f * f / (dx0 * dx0);
 	/* the step of the finest level: the CFL limit scales with dx, the viscous one with dx^2 */
 	const double dt = cfg->dt > 0 ? cfg->dt / f : fmin(s->dom.dt_cfl / f, s->dom.dt_visc / (f * f));
-	fprintf(out, ";   fluid particles about %.0f in all, %.1f %% of the %.0f of uniform D/dx = "
-		     "%g; memory about %.0f MB (the uniform estimate above scaled by the particles)\n",
-		total, 100.0 * total / uniform, uniform, cfg->d_over_dx * f,
-		mem_total * total / (double)g->n_fluid0 / 1e6);
+	fprintf(out, ";   %.0f fluid particles in all, %.1f %% of the about %.0f of uniform D/dx = "
+		     "%g (the memory estimate above counts the layout's particles)\n",
+		total, 100.0 * total / uniform, uniform, cfg->d_over_dx * f);
 	fprintf(out, ";   one global step from the finest level: dt = %.6g s = %.6g D/U; about "
 		     "%.3g particle-steps per D/U (uniform at the finest: %.3g)\n", dt, dt / du,
 		total * du / dt, uniform * du / dt);
@@ -122,7 +112,7 @@ enum mps_status check_case(const struct config *cfg, FILE *out, struct report *r
 	else
 		fprintf(out, ";   memory available: %s\n", ml.source);
 	if (cfg->resolution_levels > 0)
-		report_zones(cfg, s, me.total, out);
+		report_zones(cfg, s, out);
 	const struct stepping *st = &s->dom.steps;
 	long steps = stepping_steps_to(st, cfg->t_end);
 	fprintf(out, "\n; time\n;   dt from CFL %.6g s, viscous limit %.6g s, %s dt = %.9g s = "

@@ -4,7 +4,7 @@
 # part of the default suite (scripts/validate.sh).
 set(MPS_UNIT_TESTS test_kernel test_operators test_neighbours test_config test_io test_ppe
                    test_forces test_stats test_transient test_amg test_means test_wake test_remap
-                   test_multires)
+                   test_multires test_layout)
 foreach(t ${MPS_UNIT_TESTS} test_flows)
   add_executable(${t} ${t}.c)
   target_link_libraries(${t} PRIVATE mpsflow_core mpsflow_hdf5)

@@ -432,23 +432,32 @@ check)
 		"docs/case-keys.md holds the table check --keys --markdown prints"
 	;;
 resolution)
-	# refined zones (docs/method.md 10): check's levels against areas computed here, the
-	# snapping, every class of inconsistent zones refused (exit 2, key and allowed range
-	# named), and run and bench refusing the zones (exit 2, nothing written)
+	# refined zones (docs/method.md 10): check's levels against the zones' areas computed
+	# here, the snapping, every class of inconsistent zones refused (exit 2, key and allowed
+	# range named), and run and bench refusing the zones (exit 2, nothing written)
 	c200=$src/cases/square-re200.ini
+	n0=$("$bin" check "$c200" | sed -n 's/^;   fluid \([0-9]*\), .*/\1/p')
 	out=$("$bin" check "$c200" --set resolution.levels=2)
 	expect "[ $? -eq 0 ]" "check with two refined zones exits 0"
-	n0=$(printf '%s\n' "$out" | sed -n 's/^;   fluid \([0-9]*\), .*/\1/p')
-	lev() { printf '%s\n' "$out" | sed -n "s/^;   level $1: .*about \([0-9]*\) fluid particles/\1/p"; }
-	# zone 1 [-2, 10] x [-3, 3] D, zone 2 [-1, 3] x [-1.5, 1.5] D, the body 1 D^2; D/dx 25, 50, 100
-	expect "[ \"$(lev 0)\" = $((n0 - 71 * 625)) ]" "level 0: the uniform count less zone 1 ($(lev 0))"
-	expect "[ \"$(lev 1)\" = $((60 * 2500)) ]" "level 1: (72 - 12) D^2 at D/dx = 50 ($(lev 1))"
-	expect "[ \"$(lev 2)\" = $((11 * 10000)) ]" "level 2: (12 - 1) D^2 at D/dx = 100 ($(lev 2))"
+	lev() { printf '%s\n' "$out" | sed -n "s/^;   level $1: .* \([0-9]*\) fluid particles/\1/p"; }
+	box() { printf '%s\n' "$out" | sed -n "s/^;   level $1: .*zone x\/D \[\(.*\), \(.*\)\], y\/D \[\(.*\), \(.*\)\] from.*/\1 \2 \3 \4/p"; }
+	# cells of side 1/N D in a box x0 x1 y0 y1 (over D)
+	cells() { echo "$2" | awk -v n="$1" '{ printf "%d", ($2 - $1) * n * ($4 - $3) * n + 0.5 }'; }
+	# D/dx 25, 50, 100; the uniform region is its fluid and the body's 26 x 26 nodes (D/dx 25:
+	# nodes half a spacing off the faces), the finest body 101 x 101 (nodes on the faces)
+	a1=$(cells 25 "$(box 1)") b1=$(cells 50 "$(box 1)") b2=$(cells 50 "$(box 2)") c2=$(cells 100 "$(box 2)")
+	expect "[ \"$(lev 0)\" = $((n0 + 26 * 26 - a1)) ]" "level 0: the uniform region less zone 1's $a1 cells ($(lev 0))"
+	expect "[ \"$(lev 1)\" = $((b1 - b2)) ]" "level 1: zone 1 less zone 2 at D/dx = 50 ($(lev 1))"
+	expect "[ \"$(lev 2)\" = $((c2 - 101 * 101)) ]" "level 2: zone 2 less the body at D/dx = 100 ($(lev 2))"
+	expect "[ $((b2 * 4)) = $c2 ] && [ $((a1 * 4)) = $b1 ]" "each zone whole cells of the coarser level"
 	expect "printf '%s' \"\$out\" | grep -q 'dt = 0.1 s = 0.002 D/U'" "the step of the finest level"
-	out=$("$bin" check "$c200" --set resolution.levels=1 --set resolution.zone1_x1_over_d=9.99 \
-		--set resolution.zone1_y0_over_d=-2.97)
-	expect "printf '%s' \"\$out\" | grep -q 'zone x/D \[-2, 10\], y/D \[-3, 3\]'" \
-		"zone edges snapped outward to the coarser level's spacing"
+	# zone edges snap outward to the coarser level's cell edges, which (the coarse nodes the
+	# centres of 2 x 2 blocks of the body-aligned fine ones) lie at (m - 1/4) dx from the
+	# body's centre: -2 D -> -2.01, 9.98 -> 9.99, -2.96 -> -2.97, 3 -> 3.03
+	out=$("$bin" check "$c200" --set resolution.levels=1 --set resolution.zone1_x1_over_d=9.98 \
+		--set resolution.zone1_y0_over_d=-2.96)
+	expect "printf '%s' \"\$out\" | grep -q 'zone x/D \[-2.01, 9.99\], y/D \[-2.97, 3.03\]'" \
+		"zone edges snapped outward to the coarser level's cell edges"
 	refused() { # refused WHAT GREP --set...
 		local what=$1 pat=$2
 		shift 2

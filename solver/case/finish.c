@@ -320,7 +320,7 @@ enum mps_status config_steppable(const struct config *c, struct report *rep)
 	if (c->resolution_levels == 0)
 		return MPS_OK;
 	return report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.levels = %d (%s): the "
-			   "time step does not take refined zones yet (docs/method.md 10.6; "
+			   "time step does not take refined zones yet (docs/method.md 10.7; "
 			   "`mpsflow check` reports their layout) (allowed here: resolution.levels "
 			   "= 0)", c->path[0] ? c->path : "(defaults)", c->resolution_levels,
 			   where(c, OFF(resolution_levels)).s);

@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 static double line(double c, double o, double dx, long i) { return c + ((double)i + o) * dx; }
 static long at_or_below(double v, double c, double o, double dx)
@@ -15,68 +16,109 @@ static long at_or_above(double v, double c, double o, double dx)
 	return (long)ceil((v - c) / dx - o - 1e-9);
 }
 
-/* Lay out (or, with p == NULL, only count) every particle. */
+/* The layout being made: the pool (NULL: only count), the counts, and a failure flag. */
+struct emit {
+	struct particles *p;
+	size_t k, nf, nw1, nwd, n_level[3];
+	int failed;
+};
 
+static void add(struct emit *e, double x, double y, enum mps_type t, enum mps_wall_kind w, double nx,
+		double ny, double depth, double l, int level)
+{
+	if (e->p) {
+		size_t ix;
+		if (particles_add(e->p, x, y, t, w, &ix) != MPS_OK) {
+			e->failed = 1;
+			return;
+		}
+		e->p->nx[ix] = nx, e->p->ny[ix] = ny, e->p->depth[ix] = depth, e->p->l[ix] = l;
+	}
+	e->k++;
+	if (t == MPS_FLUID)
+		e->nf++, e->n_level[level]++;
+	else if (t == MPS_WALL1)
+		e->nw1++;
+	else
+		e->nwd++;
+}
+
+/* One node of spacing h: fluid, or the square body's W1 ring and dummies inside. The
+ * normal points into the body from its nearest face (the side-wall convention: from fluid
+ * into wall), depth = distance behind that face, gap + distance behind the ring (ties: the
+ * x face). A W1 corner on the faces (w1) takes no normal (the normal is used by the
+ * divergence, Step 4); one h/2 inside both faces (half_out) takes the diagonal, depth gap
+ * sqrt 2, so that its mirror image (the no-slip velocity) is its reflection through the
+ * body's corner. */
+static void node(struct emit *e, const struct config *c, const struct geometry *g, double x,
+		 double y, double h, int level)
+{
+	const double half = g->body_half, gap = g->body_gap, eps = 1e-6 * h;
+	double ax = half - fabs(x - c->centre_x), ay = half - fabs(y - c->centre_y);
+	if (c->body != MPS_BODY_SQUARE || ax < -eps || ay < -eps) {
+		add(e, x, y, MPS_FLUID, MPS_WALL_NONE, 0.0, 0.0, 0.0, h, level);
+		return;
+	}
+	enum mps_type t = (ax < eps || ay < eps) ? MPS_WALL1 : MPS_DUMMY;
+	int xface = ax <= ay + eps;
+	double sx = x > c->centre_x ? -1.0 : 1.0, sy = y > c->centre_y ? -1.0 : 1.0;
+	double nx = xface ? sx : 0.0, ny = xface ? 0.0 : sy;
+	double depth = gap + (t == MPS_WALL1 ? 0.0 : xface ? ax : ay);
+	if (ax < eps && ay < eps) {
+		nx = ny = 0.0;
+		if (gap > 0.0) {
+			nx = sx * sqrt(0.5), ny = sy * sqrt(0.5);
+			depth = gap * sqrt(2.0);
+		}
+	}
+	add(e, x, y, t, MPS_WALL_BODY, nx, ny, depth, h, level);
+}
+
+/* The zones as the case gives them (m, absolute): zone k+1 is z[k] = x0, x1, y0, y1. */
+struct zones {
+	double z[2][4];
+};
+
+/* The cell of side h around (x, y) overlaps zone z (x0, x1, y0, y1) with positive area. */
+static int in_zone(const double z[4], double x, double y, double h)
+{
+	const double m = 0.5 * h - 1e-9 * h;
+	return x + m > z[0] && x - m < z[1] && y + m > z[2] && y - m < z[3];
+}
+
+/* The node (x, y) of level k, or, where its cell lies in zone k+1, its four children. */
+static void refine(struct emit *e, const struct config *c, const struct geometry *g, double x,
+		   double y, double h, int k, const struct zones *zone)
+{
+	if (k < g->levels && in_zone(zone->z[k], x, y, h)) {
+		const double q = 0.25 * h;
+		for (int a = -1; a <= 1; a += 2)
+			for (int b = -1; b <= 1; b += 2)
+				refine(e, c, g, x + a * q, y + b * q, 0.5 * h, k + 1, zone);
+		return;
+	}
+	node(e, c, g, x, y, h, k);
+}
+
+/* Lay out (or, with p == NULL, only count) every particle. zone: the zones as the case gives
+ * them (m, absolute); the cells they overlap are refined. */
 static size_t lay_out(const struct config *c, const struct geometry *g, const struct layout *l,
-		      struct particles *p, size_t *nf, size_t *nw1, size_t *nwd)
+		      const struct zones *zone, struct particles *p, struct emit *e)
 {
 	const double dx = g->dx, o = g->offset;
 	const int layers = c->wall_layers;
-	size_t k = 0;
-	*nf = *nw1 = *nwd = 0;
-#define ADD(X, Y, T, W, NX, NY, DEPTH)                                                     \
-	do {                                                                               \
-		if (p) {                                                                   \
-			size_t ix_;                                                        \
-			if (particles_add(p, (X), (Y), (T), (W), &ix_) != MPS_OK)          \
-				return (size_t)-1;                                         \
-			p->nx[ix_] = (NX), p->ny[ix_] = (NY), p->depth[ix_] = (DEPTH);     \
-		}                                                                          \
-		k++;                                                                       \
-		if ((T) == MPS_FLUID)                                                      \
-			(*nf)++;                                                           \
-		else if ((T) == MPS_WALL1)                                                 \
-			(*nw1)++;                                                          \
-		else                                                                       \
-			(*nwd)++;                                                          \
-	} while (0)
-	const double half = g->body_half, gap = g->body_gap, eps = 1e-6 * dx;
-	const int body = c->body == MPS_BODY_SQUARE;
+	memset(e, 0, sizeof *e);
+	e->p = p;
 	for (long i = l->c0; i <= l->c1; i++)
-		for (long j = l->r0; j <= l->r1; j++) {
-			double x = line(c->centre_x, o, dx, i), y = line(c->centre_y, o, dx, j);
-			double ax = half - fabs(x - c->centre_x), ay = half - fabs(y - c->centre_y);
-			if (!body || ax < -eps || ay < -eps) {
-				ADD(x, y, MPS_FLUID, MPS_WALL_NONE, 0.0, 0.0, 0.0);
-				continue;
-			}
-			/* the square: W1 on the ring, WD inside. The normal points into the body
-			 * from its nearest face (the side-wall convention: from fluid into wall),
-			 * depth = distance behind that face, gap + distance behind the ring (ties:
-			 * the x face). A W1 corner on the faces (w1) takes no normal (the normal is
-			 * used by the divergence, Step 4); one dx/2 inside both faces (half_out)
-			 * takes the diagonal, depth gap sqrt 2, so that its mirror image (the
-			 * no-slip velocity) is its reflection through the body's corner. */
-			enum mps_type t = (ax < eps || ay < eps) ? MPS_WALL1 : MPS_DUMMY;
-			int xface = ax <= ay + eps;
-			double sx = x > c->centre_x ? -1.0 : 1.0, sy = y > c->centre_y ? -1.0 : 1.0;
-			double nx = xface ? sx : 0.0, ny = xface ? 0.0 : sy;
-			double depth = gap + (t == MPS_WALL1 ? 0.0 : xface ? ax : ay);
-			if (ax < eps && ay < eps) {
-				nx = ny = 0.0;
-				if (gap > 0.0) {
-					nx = sx * sqrt(0.5), ny = sy * sqrt(0.5);
-					depth = gap * sqrt(2.0);
-				}
-			}
-			ADD(x, y, t, MPS_WALL_BODY, nx, ny, depth);
-		}
+		for (long j = l->r0; j <= l->r1; j++)
+			refine(e, c, g, line(c->centre_x, o, dx, i), line(c->centre_y, o, dx, j), dx, 0,
+			       zone);
 	if (l->inflow)
 		for (int q = 0; q < layers; q++)
 			for (long j = l->r0; j <= l->r1; j++)
-				ADD(line(c->centre_x, o, dx, l->pf - q), line(c->centre_y, o, dx, j),
-				    q == 0 ? MPS_WALL1 : MPS_DUMMY, MPS_WALL_PISTON, -1.0, 0.0,
-				    q * dx);
+				add(e, line(c->centre_x, o, dx, l->pf - q), line(c->centre_y, o, dx, j),
+				    q == 0 ? MPS_WALL1 : MPS_DUMMY, MPS_WALL_PISTON, -1.0, 0.0, q * dx,
+				    dx, 0);
 	if (l->walls_y) {
 		double ylo = line(c->centre_y, o, dx, l->r0 - 1);
 		double yhi = line(c->centre_y, o, dx, l->r1 + 1);
@@ -84,12 +126,29 @@ static size_t lay_out(const struct config *c, const struct geometry *g, const st
 			for (int q = 0; q < layers; q++) {
 				enum mps_type t = q == 0 ? MPS_WALL1 : MPS_DUMMY;
 				double x = line(c->centre_x, o, dx, i);
-				ADD(x, ylo - q * dx, t, MPS_WALL_SIDE, 0.0, -1.0, q * dx);
-				ADD(x, yhi + q * dx, t, MPS_WALL_SIDE, 0.0, 1.0, q * dx);
+				add(e, x, ylo - q * dx, t, MPS_WALL_SIDE, 0.0, -1.0, q * dx, dx, 0);
+				add(e, x, yhi + q * dx, t, MPS_WALL_SIDE, 0.0, 1.0, q * dx, dx, 0);
 			}
 	}
-#undef ADD
-	return k;
+	return e->failed ? (size_t)-1 : e->k;
+}
+
+/* The zones of the case in metres (absolute), and their snapped extents in g->zone: the
+ * union of the level-k cells that overlap zone k+1. */
+static void zones_of(const struct config *c, struct geometry *g, struct zones *zone)
+{
+	double h = g->dx, o = g->offset;
+	for (int k = 0; k < g->levels; k++) {
+		for (int e = 0; e < 4; e++) {
+			const double ctr = e < 2 ? c->centre_x : c->centre_y;
+			zone->z[k][e] = ctr + c->zone_over_d[k][e] * c->d;
+			/* the cell edges of level k lie at ctr + (m + o - 1/2) h */
+			const double v = (zone->z[k][e] - ctr) / h - o + 0.5;
+			const double m = e % 2 ? ceil(v - 1e-9) : floor(v + 1e-9);
+			g->zone[k][e] = ctr + (m + o - 0.5) * h;
+		}
+		h *= 0.5, o = 2.0 * o - 0.5; /* level k+1: o_k = (o_{k+1} + 1/2)/2 */
+	}
 }
 
 enum mps_status lattice_snap(const struct config *c, double margin_radius, struct geometry *g,
@@ -99,13 +158,17 @@ enum mps_status lattice_snap(const struct config *c, double margin_radius, struc
 	const long nd = lround(c->d_over_dx);
 	/* the body's faces (w1) or its W1 ring (half_out, dx/2 inside them) on lattice lines */
 	const int half_out = c->body == MPS_BODY_SQUARE && c->body_surface == MPS_SURFACE_HALF_OUT;
-	const double o = ((nd % 2) != half_out) ? 0.5 : 0.0;
+	const int levels = c->resolution_levels;
+	const long nd_f = nd << levels; /* the finest level's D/dx: body-aligned */
+	double o = ((nd_f % 2) != half_out) ? 0.5 : 0.0;
+	for (int k = 0; k < levels; k++) /* the coarser levels: centres of 2 x 2 blocks */
+		o = 0.5 * (o + 0.5);
 	const long margin = (long)ceil(margin_radius / dx);
 	const int layers = c->wall_layers;
 	struct box box = {0};
 	struct layout l = {0};
-	g->dx = dx, g->offset = o;
-	g->body_gap = half_out ? 0.5 * dx : 0.0;
+	g->dx = dx, g->offset = o, g->levels = levels;
+	g->body_gap = half_out ? 0.5 * dx / (double)(1 << levels) : 0.0;
 	g->body_half = 0.5 * c->d - g->body_gap;
 	l.walls_y = c->y_boundary != MPS_Y_PERIODIC;
 	l.inflow = c->x_boundary == MPS_X_INFLOW_OUTFLOW;
@@ -162,10 +225,13 @@ enum mps_status lattice_snap(const struct config *c, double margin_radius, struc
 	for (long j = l.r0; j <= l.r1; j++)
 		g->row_y[j - l.r0] = line(c->centre_y, o, dx, j);
 
-	size_t nf, nw1, nwd;
-	lay_out(c, g, &l, NULL, &nf, &nw1, &nwd);
-	g->n_fluid0 = nf, g->n_wall1 = nw1, g->n_dummy = nwd;
-	g->n_pool = l.inflow ? (size_t)ceil(c->pool_margin * (double)g->n_col + 0.01 * (double)nf)
+	struct zones zone;
+	struct emit e;
+	zones_of(c, g, &zone);
+	lay_out(c, g, &l, &zone, NULL, &e);
+	g->n_fluid0 = e.nf, g->n_wall1 = e.nw1, g->n_dummy = e.nwd;
+	memcpy(g->n_level, e.n_level, sizeof g->n_level);
+	g->n_pool = l.inflow ? (size_t)ceil(c->pool_margin * (double)g->n_col + 0.01 * (double)e.nf)
 			     : 0;
 	*lp = l, *boxp = box;
 	return MPS_OK;
@@ -182,15 +248,18 @@ enum mps_status lattice_populate(const struct config *c, const struct geometry *
 				 struct particles **out, struct report *rep)
 {
 	const double dx = g->dx;
-	size_t nf, nw1, nwd;
-	size_t n = lay_out(c, g, l, NULL, &nf, &nw1, &nwd);
+	struct zones zone;
+	struct emit e;
+	struct geometry gz = *g; /* zones_of writes the snapped zones, the same as g's */
+	zones_of(c, &gz, &zone);
+	size_t n = lay_out(c, g, l, &zone, NULL, &e);
 	struct particles *p = NULL;
 	enum mps_status rc = particles_create(n + g->n_pool, &p);
 	if (rc != MPS_OK)
 		return report_fail(rep, rc, "%s: out of memory for %zu particles", c->name,
 				   n + g->n_pool);
 	*out = p;
-	if (lay_out(c, g, l, p, &nf, &nw1, &nwd) != n)
+	if (lay_out(c, g, l, &zone, p, &e) != n)
 		return report_fail(rep, MPS_ERR_CAPACITY, "%s: the particle layout overran its count",
 				   c->name);
 	for (size_t k = 0; k < g->n_pool; k++) {
@@ -200,7 +269,7 @@ enum mps_status lattice_populate(const struct config *c, const struct geometry *
 			return report_fail(rep, MPS_ERR_CAPACITY, "%s: the ghost pool overran its count",
 					   c->name);
 	}
-	for (size_t k = 0; k < p->capacity; k++) /* one level: every slot at the lattice's dx */
+	for (size_t k = n; k < p->capacity; k++) /* the pool at the coarsest level's spacing */
 		p->l[k] = dx;
 	return MPS_OK;
 }

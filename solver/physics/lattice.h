@@ -1,12 +1,20 @@
 /* lattice.h - the body-aligned lattice: the domain snapped to it, and the initial particle
- * layout on it (docs/method.md section 1).
+ * layout on it (docs/method.md section 1; with refined zones, 10.6).
  *
  * Nodes at x_c + (i + o) dx, y_c + (j + o) dx with o = 1/2 for odd D/dx and 0 for even (or
  * the reverse with body_surface = half_out), so that the body's faces (or its W1 ring) lie
  * on lattice lines. Side-wall W1 rows and the initial piston front snap to the nearest
  * lattice line at or outside their nominal position; the outlet x_exit = length is only a
  * threshold. Periodic directions hold round(L/dx) lattice lines, the period then being that
- * many spacings. */
+ * many spacings.
+ *
+ * With refined zones (resolution.levels = L > 0) the lattices nest: every cell of level k
+ * inside zone k+1 is four cells of level k+1, whose nodes are the corners of a square of
+ * side dx_k/2 around its node, where mr_split puts a split particle's children. The finest
+ * level is the body-aligned lattice above (at D/dx 2^L); each coarser level's nodes are the
+ * centres of 2 x 2 blocks of the next finer one, o_{k-1} = (o_k + 1/2)/2, and the walls,
+ * the piston and the domain's ends snap to the coarsest (dx, offset). The body lies in the
+ * finest zone (config_finish checks it with its wall layers). */
 #ifndef MPS_LATTICE_H
 #define MPS_LATTICE_H
 
@@ -19,8 +27,13 @@
 
 /* The snapped geometry on the body-aligned lattice (docs/method.md section 1). */
 struct geometry {
-	double dx;                 /* m, particle spacing l0 */
-	double offset;             /* lattice offset o (0 or 1/2) */
+	double dx;                 /* m, particle spacing l0 (the coarsest level's) */
+	double offset;             /* lattice offset o (0 or 1/2; 1/4 or 1/2 with zones) */
+	int levels;                /* refined zones (resolution.levels): level k has spacing
+				      dx / 2^k, the finest is body-aligned */
+	double zone[2][4];         /* m: zone k+1's x0, x1, y0, y1, snapped outward to level
+				      k's cell edges (the union of the cells it refines) */
+	size_t n_level[3];         /* initial fluid particles of each level */
 	double body_half;          /* m, half the side of the body's W1 ring: D/2 - body_gap */
 	double body_gap;           /* m, how far the body's faces lie outside its W1 centres:
 				      0 (geometry.body_surface = w1) or dx/2 (half_out) */
