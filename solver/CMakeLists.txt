@@ -44,6 +44,7 @@ add_library(mpsflow_physics STATIC
   physics/neighbours.c
   physics/operators.c
   physics/multires.c
+  physics/refine.c
   physics/boundary.c
   physics/ppe.c
   physics/projection.c
@@ -52,6 +53,7 @@ add_library(mpsflow_physics STATIC
   physics/domain.c
   physics/debug.c
   physics/sim.c
+  physics/sim_sizes.c
   physics/forces.c
 )
 target_compile_definitions(mpsflow_physics PRIVATE ${MPS_DEFS})

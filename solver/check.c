@@ -28,8 +28,8 @@ static void report_zones(const struct config *cfg, const struct sim *s, FILE *ou
 	const double uniform0 = (double)((s->dom.lattice.c1 - s->dom.lattice.c0 + 1) *
 					 (s->dom.lattice.r1 - s->dom.lattice.r0 + 1));
 	double total = 0.0;
-	fprintf(out, "\n; resolution: %d refined zone%s (docs/method.md 10; `run` does not take "
-		     "them yet)\n", levels, levels > 1 ? "s" : "");
+	fprintf(out, "\n; resolution: %d refined zone%s (docs/method.md 10)\n", levels,
+		levels > 1 ? "s" : "");
 	for (int k = 0; k <= levels; k++) {
 		total += (double)g->n_level[k];
 		fprintf(out, ";   level %d: D/dx = %g, dx = %.9g m, ", k, cfg->d_over_dx * (1 << k),
@@ -48,12 +48,12 @@ static void report_zones(const struct config *cfg, const struct sim *s, FILE *ou
 	/* uniform at the finest: the laid-out region less the body, by area */
 	const double body = cfg->body == MPS_BODY_SQUARE ? D * D : 0.0;
 	const double uniform = (uniform0 * dx0 * dx0 - body) * f * f / (dx0 * dx0);
-	/* the step of the finest level: the CFL limit scales with dx, the viscous one with dx^2 */
-	const double dt = cfg->dt > 0 ? cfg->dt / f : fmin(s->dom.dt_cfl / f, s->dom.dt_visc / (f * f));
+	const double dt = s->dom.dt; /* the finest level's (domain.c) */
 	fprintf(out, ";   %.0f fluid particles in all, %.1f %% of the about %.0f of uniform D/dx = "
 		     "%g (the memory estimate above counts the layout's particles)\n",
 		total, 100.0 * total / uniform, uniform, cfg->d_over_dx * f);
-	fprintf(out, ";   one global step from the finest level: dt = %.6g s = %.6g D/U; about "
+	fprintf(out, ";   one global step from the finest level (the time section below): dt = "
+		     "%.6g s = %.6g D/U; about "
 		     "%.3g particle-steps per D/U (uniform at the finest: %.3g)\n", dt, dt / du,
 		total * du / dt, uniform * du / dt);
 }

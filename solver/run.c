@@ -203,6 +203,9 @@ static enum mps_status summarise(const struct run *u, enum mps_status rc, double
 	summary_str(&j, "case", c->name);
 	summary_num(&j, "re", config_re(c));
 	summary_num(&j, "d_over_dx", c->d_over_dx);
+	/* the finest level's (at the body) and the coarsest's (far away): refined zones */
+	summary_num(&j, "d_over_dx_body", c->d_over_dx * (double)(1 << c->resolution_levels));
+	summary_num(&j, "d_over_dx_far", c->d_over_dx);
 	summary_num(&j, "dt_s", s->dom.dt);
 	summary_num(&j, "dt_over_d_u", s->dom.dt / du);
 	if (c->cfl_developed > 0) { /* the CFL schedule */

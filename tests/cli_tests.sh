@@ -35,7 +35,8 @@
 #              number-density collapse before it (step 20)
 #   resolution refined zones in `check` (levels counted against areas computed here, the
 #              snapping), each class of inconsistent zones exit 2 naming key and range, run
-#              and bench refusing zones (exit 2, nothing written)
+#              and bench refusing zones with a PPE remedy (exit 2, nothing written), the
+#              Taylor-Green patch case running with splits
 #   check      `check` prints the snapped extents and counts of the paper's D/dx = 25 channel
 #              (docs/method.md section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
 #              625 x 300 fluid); `check --keys` lists every key
@@ -217,6 +218,19 @@ restart)
 	expect "[ $? -eq 0 ] && cmp -s '$work/v1/checkpoint.bin' '$work/v2/checkpoint.bin'" \
 		"a version 1 checkpoint restarts bit for bit as the version 2 one"
 	expect "[ \"\$(head -c 15 '$work/v1/checkpoint.bin')\" = MPSFLOW-CKPT-v2 ]" "and is rewritten as version 2"
+	# particles of two sizes (cases/taylor-green-patch.ini with ten times its step: 28 splits
+	# and merges in 40 steps): those after step 20 repeat after a restart
+	zone=(--set time.dt=0.5 --set time.t_end=20 --set output.snapshot_interval=5
+	      --set output.checkpoint_interval=1000 --quiet)
+	zc=$src/cases/taylor-green-patch.ini
+	"$bin" run "$zc" "${zone[@]}" --steps 40 --out "$work/z1" &&
+	"$bin" run "$zc" "${zone[@]}" --steps 20 --out "$work/z2" &&
+	"$bin" run "$zc" "${zone[@]}" --steps 20 --restart "$work/z2/checkpoint.bin"
+	expect "[ $? -eq 0 ]" "two sizes: runs and restart exit 0"
+	expect "cmp -s '$work/z1/checkpoint.bin' '$work/z2/checkpoint.bin'" \
+		"two sizes: checkpoint after 40 steps identical to 20 + restart + 20"
+	expect "cmp -s <(untimed '$work/z1/diagnostics.csv') <(untimed '$work/z2/diagnostics.csv')" \
+		"two sizes: diagnostics identical"
 	;;
 cfl_schedule)
 	common=("${small[@]}" --set geometry.body=square --set output.snapshot_interval=25
@@ -321,6 +335,15 @@ threads)
 		--set shedding.kick_time=26.25 --steps 40 --out "$work/t1k" >/dev/null
 	expect "! cmp -s '$work/t1/forces.csv' '$work/t1k/forces.csv'" \
 		"a kick one step later gives other forces (the comparison sees a change)"
+	# particles of two sizes: the splits and merges, the consistent pressure's GMRES
+	for t in 1 3; do
+		OMP_NUM_THREADS=$t OMP_WAIT_POLICY=passive "$bin" run "$src/cases/taylor-green-patch.ini" \
+			--set time.dt=0.5 --set time.t_end=20 --set output.snapshot_interval=0 \
+			--out "$work/z$t" >/dev/null
+		expect "[ $? -eq 0 ]" "two sizes: 40 steps on $t thread(s) exit 0"
+	done
+	expect "cmp -s '$work/z1/checkpoint.bin' '$work/z3/checkpoint.bin'" \
+		"two sizes: checkpoint identical on 1 and 3 threads"
 	;;
 signal)
 	out=$work/sig
@@ -484,12 +507,22 @@ resolution)
 	"$bin" check "$work/zones.ini" >/dev/null 2>"$work/err"
 	expect "[ $? -eq 2 ] && grep -q 'zones.ini: resolution: resolution.zone1_x0_over_d = -9 (line 3)' '$work/err'" \
 		"in a case file: exit 2, the file and the line named"
+	# the time step takes zones but not the PPE remedies without a multi-size form
 	rm -rf "$work/vr"
-	"$bin" run "$c200" --set resolution.levels=1 --out "$work/vr" --quiet 2>"$work/err"
-	expect "[ $? -eq 2 ] && [ ! -e '$work/vr' ]" "run refuses the zones: exit 2, nothing written"
-	expect "grep -q 'the time step does not take refined zones yet' '$work/err'" "run says why"
-	"$bin" bench "$c200" --set resolution.levels=1 --steps 2 >/dev/null 2>"$work/err"
-	expect "[ $? -eq 2 ]" "bench refuses the zones: exit 2"
+	"$bin" run "$c200" --set resolution.levels=1 --set mps.ppe_laplacian=div_grad --out "$work/vr" \
+		--quiet 2>"$work/err"
+	expect "[ $? -eq 2 ] && [ ! -e '$work/vr' ]" "run refuses zones with div_grad: exit 2, nothing written"
+	expect "grep -q 'the case.s mps.ppe_laplacian (--set:2) is not (allowed with zones: mps.ppe_laplacian = standard)' '$work/err'" \
+		"run says why, naming the key"
+	"$bin" bench "$c200" --set resolution.levels=1 --set mps.ppe_ecs=1 --steps 2 >/dev/null 2>"$work/err"
+	expect "[ $? -eq 2 ] && grep -q 'mps.ppe_ecs (--set:2) is not' '$work/err'" \
+		"bench refuses zones with the error-compensating source: exit 2, the key named"
+	# the periodic box takes them: particles split as they enter the patch
+	laid=$("$bin" check "$src/cases/taylor-green-patch.ini" | sed -n 's/^;   fluid \([0-9]*\), .*/\1/p')
+	"$bin" run "$src/cases/taylor-green-patch.ini" --out "$work/tgp" --quiet
+	expect "[ $? -eq 0 ]" "cases/taylor-green-patch.ini runs: exit 0"
+	expect "[ \$(json_val '$work/tgp/summary.json' fluid_final) -gt $laid ]" \
+		"more fluid particles at its end than the $laid laid out (splits)"
 	;;
 paraview)
 	out=$work/pv

@@ -30,6 +30,7 @@
  * (the check is not empty). PPE tolerance 1e-12, so the two solves agree to far below the
  * bound (a solve at 1e-8 would leave ~1e-8 of the pressure's velocity, ~5e-12 U). */
 #include <math.h>
+#include <string.h>
 #include <stdlib.h>
 
 #include "physics/sim.h"
@@ -81,13 +82,75 @@ static void poiseuille(void)
 	sim_destroy(&s);
 }
 
+/* Sum of V |u|^2 / 2 over the fluid, V = l^2 each particle's volume per unit span. */
 static double kinetic_energy(const struct sim *s)
 {
 	double ke = 0.0;
 	for (size_t i = 0; i < s->p->count; i++)
 		if (s->p->type[i] == MPS_FLUID)
-			ke += 0.5 * (s->p->u[i] * s->p->u[i] + s->p->v[i] * s->p->v[i]);
+			ke += 0.5 * s->p->l[i] * s->p->l[i] *
+			      (s->p->u[i] * s->p->u[i] + s->p->v[i] * s->p->v[i]);
 	return ke;
+}
+
+/* The Taylor-Green vortex of cases/taylor-green.ini with the settings sets (NULL-terminated):
+ * the fitted decay rate of the kinetic energy (1/s) over the run, NAN if a step fails (its
+ * message on stderr); the exact rate in *exact, the splits and merges summed in *refined. */
+static double taylor_green_rate(const char *const *sets, double *exact, size_t *refined)
+{
+	struct config c;
+	test_case_config(&c, "cases/taylor-green.ini", sets);
+	const double k = 6.283185307179586 / c.length;
+	*exact = 4.0 * c.nu * k * k;
+	*refined = 0;
+	struct sim *s = NULL;
+	struct report rep = report_to(stderr);
+	if (sim_create(&c, &s, &rep) != MPS_OK)
+		return NAN;
+	long steps = (long)ceil(c.t_end / s->dom.dt);
+	double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
+	enum mps_status rc = MPS_OK;
+	for (long q = 0; q <= steps && rc == MPS_OK; q++) {
+		double t = sim_time(s), y = log(kinetic_energy(s));
+		sx += t, sy += y, sxx += t * t, sxy += t * y, n += 1;
+		if (q < steps) {
+			rc = sim_step(s, &rep);
+			*refined += s->diag.splits + s->diag.merges;
+		}
+	}
+	sim_destroy(&s);
+	if (rc != MPS_OK)
+		return NAN;
+	return -(n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+/* The vortex at U L/nu = 10 with a refined patch against the uniform run (docs/method.md
+ * 10.7): D/dx = 20 with a zone at D/dx = 40 (|x|, |y| < 0.2 L from the centre), and
+ * uniform D/dx = 20 and 40, each with time.dt = 0.05 s (64 steps to t = 3.2 s). The
+ * patch's rate within 1 % of the uniform D/dx = 20 run's (measured -0.22 %). */
+static void taylor_green_patch(void)
+{
+	const char *uniform[] = {"geometry.d_over_dx=20", "time.t_end=3.2", "time.dt=0.05",
+				 "output.snapshot_interval=0", NULL};
+	const char *fine[] = {"geometry.d_over_dx=40", "time.t_end=3.2", "time.dt=0.05",
+			      "output.snapshot_interval=0", NULL};
+	const char *patch[] = {"geometry.d_over_dx=20", "time.t_end=3.2", "time.dt=0.05",
+			       "output.snapshot_interval=0", "resolution.levels=1",
+			       "resolution.transition_over_dx=3.1", "resolution.zone1_x0_over_d=-0.2",
+			       "resolution.zone1_x1_over_d=0.2", "resolution.zone1_y0_over_d=-0.2",
+			       "resolution.zone1_y1_over_d=0.2", NULL};
+	double exact, r0, r1, r2;
+	size_t n0, n1, n2;
+	r0 = taylor_green_rate(uniform, &exact, &n0);
+	r2 = taylor_green_rate(fine, &exact, &n2);
+	r1 = taylor_green_rate(patch, &exact, &n1);
+	printf("taylor-green U L/nu = 10, dt = 0.05 s: decay rate uniform D/dx = 20 %.5g "
+	       "(%+.2f %% of exact), uniform 40 %.5g (%+.2f %%), 20 with a D/dx = 40 patch %.5g "
+	       "(%+.2f %%: %+.2f %% of uniform 20; %zu splits and merges), exact %.5g 1/s\n", r0,
+	       100.0 * (r0 / exact - 1.0), r2, 100.0 * (r2 / exact - 1.0), r1,
+	       100.0 * (r1 / exact - 1.0), 100.0 * (r1 / r0 - 1.0), n1, exact);
+	CHECK(fabs(r1 / r0 - 1.0) < 0.01, "refined patch: decay rate %+.3g %% of the uniform run's",
+	      100.0 * (r1 / r0 - 1.0));
 }
 
 /* The fitted rate error (rate / exact - 1) of the Taylor-Green vortex at U L/nu = 100:
@@ -104,27 +167,9 @@ static double taylor_green_100(const char *const *extra)
 	for (size_t e = 0; extra[e] && k < 31; e++)
 		sets[k++] = extra[e];
 	sets[k] = NULL;
-	struct config c;
-	test_case_config(&c, "cases/taylor-green.ini", sets);
-	struct sim *s = NULL;
-	struct report rep = report_to(stderr);
-	if (sim_create(&c, &s, &rep) != MPS_OK)
-		return NAN;
-	const double kk = 6.283185307179586 / c.length, rate = 4.0 * c.nu * kk * kk;
-	long steps = (long)ceil(c.t_end / s->dom.dt);
-	double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
-	enum mps_status rc = MPS_OK;
-	for (long q = 0; q <= steps && rc == MPS_OK; q++) {
-		double t = sim_time(s), y = log(kinetic_energy(s));
-		sx += t, sy += y, sxx += t * t, sxy += t * y, n += 1;
-		if (q < steps)
-			rc = sim_step(s, &rep);
-	}
-	sim_destroy(&s);
-	if (rc != MPS_OK)
-		return NAN;
-	double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-	return -slope / rate - 1.0;
+	double exact;
+	size_t refined;
+	return taylor_green_rate(sets, &exact, &refined) / exact - 1.0;
 }
 
 /* The best of the PPE remedies alone on the paper's operators misses 12 %: its measured
@@ -252,35 +297,93 @@ static void taylor_green(void)
 	/* cases/taylor-green.ini as it stands: L = 0.1 m, 50 x 50 particles, U = 1e-3 m/s,
 	 * nu = 1e-5 (U L/nu = 10), to half its end */
 	const char *sets[] = {"time.t_end=3.2", "output.snapshot_interval=0", NULL};
+	double rate;
+	size_t refined;
+	const double slope = taylor_green_rate(sets, &rate, &refined);
+	const double err = fabs(slope - rate) / rate;
+	printf("taylor-green to t = 3.2 s (KE e-folding time %.3g s): decay rate %.5g 1/s, exact "
+	       "%.5g 1/s, error %.2f %%\n", 1.0 / rate, slope, rate, 100.0 * err);
+	CHECK(err < 0.05, "taylor-green decay rate off by %.3g %%", 100.0 * err);
+}
+
+/* A lattice in uniform motion through a refined zone (docs/method.md 10.7): the periodic
+ * box at D/dx = 20 with a zone at D/dx = 40, U = 1e-3 m/s, carried 0.6 of the box in 240
+ * steps (time.dt = dx0 / 8U). Every coarse particle entering the zone splits onto the
+ * finer lattice and every 2 x 2 block leaving it merges onto the coarser one, so the
+ * particles stay a perfect moving lattice: velocity U to 1e-9 U (round-off of the
+ * pressure solve), each particle on its level's lattice carried by U t to 1e-9 of a
+ * spacing, the fluid's volume sum l^2 to 1e-12, splits and merges both many. */
+static void uniform_through_zone(void)
+{
+	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1",
+			      "geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",
+			      "geometry.x_boundary=periodic", "geometry.y_boundary=periodic",
+			      "flow.u=1e-3", "flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0",
+			      "time.dt=0.625", "time.t_end=1000", "mps.divergence=corrected",
+			      "mps.gradient=corrected", "solver.ppe_tol=1e-12",
+			      "resolution.levels=1", "resolution.transition_over_dx=3.1",
+			      "resolution.zone1_x0_over_d=-0.2", "resolution.zone1_x1_over_d=0.2",
+			      "resolution.zone1_y0_over_d=-0.2", "resolution.zone1_y1_over_d=0.2", NULL};
 	struct config c;
-	test_case_config(&c, "cases/taylor-green.ini", sets);
+	test_config(&c, sets);
 	struct sim *s = NULL;
 	struct report rep = report_to(stderr);
-	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "taylor-green sim_create");
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "zone box sim_create: %s", rep.last);
 	if (!s)
 		return;
-	const double k = 6.283185307179586 / c.length, rate = 4.0 * c.nu * k * k;
-	long steps = (long)ceil(c.t_end / s->dom.dt);
-	double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
+	const struct particles *p = s->p;
+	const size_t level0 = s->dom.geo.n_level[0], level1 = s->dom.geo.n_level[1];
+	double vol0 = 0.0;
+	for (size_t i = 0; i < p->count; i++)
+		if (p->type[i] == MPS_FLUID)
+			vol0 += p->l[i] * p->l[i];
 	enum mps_status rc = MPS_OK;
-	for (long q = 0; q <= steps && rc == MPS_OK; q++) {
-		double t = sim_time(s), y = log(kinetic_energy(s));
-		sx += t, sy += y, sxx += t * t, sxy += t * y, n += 1;
-		if (q < steps)
-			rc = sim_step(s, &rep);
+	size_t splits = 0, merges = 0;
+	double worst = 0.0;
+	for (int q = 0; q < 240 && rc == MPS_OK; q++) {
+		rc = sim_step(s, &rep);
+		splits += s->diag.splits, merges += s->diag.merges;
+		for (size_t i = 0; i < p->count; i++)
+			if (p->type[i] == MPS_FLUID)
+				worst = fmax(worst, fmax(fabs(p->u[i] - c.u), fabs(p->v[i])));
 	}
-	CHECK(rc == MPS_OK, "taylor-green step: %s", rep.last);
-	double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-	double err = fabs(-slope - rate) / rate;
-	printf("taylor-green: %ld steps to t = %.3g s (KE e-folding time %.3g s): decay rate "
-	       "%.5g 1/s, exact %.5g 1/s, error %.2f %%\n",
-	       steps, sim_time(s), 1.0 / rate, -slope, rate, 100.0 * err);
-	CHECK(err < 0.05, "taylor-green decay rate off by %.3g %%", 100.0 * err);
+	CHECK(rc == MPS_OK, "zone box step: %s", rep.last);
+	/* every particle on its level's lattice carried by U t: the coarse nodes at
+	 * x_c + (m + o) dx0, the fine at x_c + (m + 2 o - 1/2) dx0/2 (lattice.h) */
+	const double dx0 = s->dom.geo.dx, o0 = s->dom.geo.offset, shift = c.u * sim_time(s);
+	double vol = 0.0, off = 0.0;
+	size_t n[2] = {0, 0};
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID)
+			continue;
+		const int fine = p->l[i] < 0.75 * dx0;
+		const double h = fine ? 0.5 * dx0 : dx0, o = fine ? 2.0 * o0 - 0.5 : o0;
+		const double qx = (p->x[i] - shift - c.centre_x) / h - o;
+		const double qy = (p->y[i] - c.centre_y) / h - o;
+		off = fmax(off, fmax(fabs(qx - nearbyint(qx)), fabs(qy - nearbyint(qy))));
+		vol += p->l[i] * p->l[i];
+		n[fine]++;
+	}
+	printf("uniform motion through a zone: %zu splits, %zu merges, |u - U| up to %.2e U, "
+	       "off the carried lattices by %.1e of a spacing, volume %+.1e, levels %zu / %zu "
+	       "(initially %zu / %zu: the blocks leaving merge a coarse cell downstream)\n", splits,
+	       merges, worst / c.u, off, vol / vol0 - 1.0, n[0], n[1], level0, level1);
+	CHECK(worst <= 1e-9 * c.u, "zone box: velocity off U by %.2e U", worst / c.u);
+	CHECK(off <= 1e-9, "zone box: particles off their carried lattice by %.2e", off);
+	CHECK(fabs(vol / vol0 - 1.0) <= 1e-12, "zone box: volume %+.2e", vol / vol0 - 1.0);
+	CHECK(splits >= 40 && merges >= 40, "zone box: %zu splits, %zu merges", splits, merges);
 	sim_destroy(&s);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+	if (argc > 1 && !strcmp(argv[1], "patch")) { /* the multi-size flows alone */
+		uniform_through_zone();
+		taylor_green_patch();
+		return unit_report();
+	}
+	uniform_through_zone();
+	taylor_green_patch();
 	poiseuille();
 	taylor_green();
 	taylor_green_consistent();

@@ -18,7 +18,10 @@
  *  - mr_split of every coarse particle bordering a zone puts its four children on the finer
  *    level's lattice (to 1e-9), none on an existing particle;
  *  - the per-level counts of struct geometry add up to the fluid count, and the uniform
- *    layout (levels = 0) keeps its count and spacing. */
+ *    layout (levels = 0) keeps its count and spacing;
+ *  - the neighbour lists, each to its particle's reach (sim_sizes.h sizes_reach), hold
+ *    every pair within the largest operator's pair radius k_max (l_i + l_j)/2, against a
+ *    search over all particles (every 7th particle's). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -137,6 +140,36 @@ static void check_case(const char *name, const char *path, const char *const *se
 			}
 		CHECK(overlaps == 0, "%s: %zu overlapping cells", name, overlaps);
 	}
+	/* the neighbour lists with each particle's reach (sizes_reach) hold every partner
+	 * within the largest operator's pair radius k_max (l_i + l_j)/2: against a search over
+	 * all particles, for every 7th particle */
+	if (L > 0) {
+		const struct neighbours *nb = s->nb;
+		const double kmax = s->dom.re_max / dx0;
+		size_t missing = 0, pairs = 0, longest = 0;
+		for (size_t i = 0; i < p->count; i += 7) {
+			if (p->type[i] == MPS_GHOST)
+				continue;
+			const uint32_t *li = neighbours_of(nb, i);
+			longest = nb->count[i] > longest ? nb->count[i] : longest;
+			for (size_t j = 0; j < p->count; j++) {
+				if (j == i || p->type[j] == MPS_GHOST)
+					continue;
+				double ddx, ddy, r = kmax * 0.5 * (p->l[i] + p->l[j]);
+				box_sep(&s->dom.box, p->x[j] - p->x[i], p->y[j] - p->y[i], &ddx, &ddy);
+				if (ddx * ddx + ddy * ddy >= r * r)
+					continue;
+				int found = 0;
+				for (uint32_t k = 0; k < nb->count[i] && !found; k++)
+					found = li[k] == j;
+				missing += !found, pairs++;
+			}
+		}
+				CHECK(pairs > 0 && missing == 0, "%s: %zu of %zu pairs within k_max (l_i + l_j)/2 "
+		      "missing from the lists", name, missing, pairs);
+		printf("%s: lists hold all %zu pairs sampled; the longest list %zu of %zu slots\n",
+		       name, pairs, longest, nb->max_per);
+	}
 	/* the children of every coarser particle bordering a finer one: on the finer lattice */
 	if (L > 0) {
 		const size_t n = p->count;
@@ -163,7 +196,7 @@ static void check_case(const char *name, const char *path, const char *const *se
 				abort();
 			q->l[a] = p->l[i];
 			int64_t next = 0;
-			if (mr_split(q, a, &next, kids) != MPS_OK)
+			if (mr_split(q, a, NULL, &next, kids) != MPS_OK)
 				abort();
 			for (int m = 0; m < 4; m++)
 				off += off_lattice(q->x[kids[m]], c.centre_x, q->l[kids[m]], o[k + 1]) > 1e-9 ||

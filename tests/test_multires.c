@@ -136,7 +136,7 @@ static void check_search(void)
 	const double *l = p->l;
 	make_lattice(p, 1, 0.1);
 	struct neighbours *nb = make_neighbours(p);
-	const struct mr_sizes s = {l, K_LAP, 2 * H};
+	const struct mr_sizes s = {l, K_LAP, 2 * H, NULL};
 	size_t bad = 0, pairs = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		size_t c = 0, sum = 0, cb = 0, sumb = 0;
@@ -186,7 +186,7 @@ static struct field_errors measure(int two_level, double amp)
 		u[k] = a1 * x + a2 * y, v[k] = a3 * x + a4 * y;
 		qf[k] = x * x + 3 * y * y + x * y + 0.5 * x - 0.2 * y + 1.0;
 	}
-	const struct mr_sizes ss = {l, K_SHORT, 2 * H}, sl = {l, K_LAP, 2 * H};
+	const struct mr_sizes ss = {l, K_SHORT, 2 * H, NULL}, sl = {l, K_LAP, 2 * H, NULL};
 	mr_gradient(p, nb, &ss, all, f, gx, gy);
 	mr_divergence(p, nb, &ss, all, u, v, div);
 	mr_laplacian(p, nb, &sl, all, qf, lap);
@@ -337,7 +337,7 @@ static void check_ppe(void)
 		pr[i] = 0.0;
 	}
 	/* row i: sum_j a_ij (P_i - P_j) = -lap P_i R_i, R_i = coef vol_i sum_j vol_j W r^2 / 4 */
-	const struct mr_sizes s = {l, K_LAP, 2 * H};
+	const struct mr_sizes s = {l, K_LAP, 2 * H, NULL};
 	for (size_t i = 0; i < p->count; i++) {
 		double m2 = 0.0;
 		MR_PAIRS(q, nb, p, i, &s, 1)
@@ -346,7 +346,7 @@ static void check_ppe(void)
 	}
 	double *src0 = calloc(p->count, sizeof *src0);
 	memcpy(src0, src, p->count * sizeof *src0);
-	const struct mr_sizes sl = {l, K_LAP, 2 * H};
+	const struct mr_sizes sl = {l, K_LAP, 2 * H, NULL};
 	struct ppe *ppe = NULL;
 	struct report rep = report_to(stderr);
 	if (ppe_create(CAP, MAX_PER, MPS_PPE_CHOLMOD, 1e-12, 2000, MPS_LAP_STANDARD, &ppe) != MPS_OK)
@@ -397,7 +397,7 @@ static void check_ppe(void)
 	/* what moves the particles is grad P: its error (the corrected gradient of the solution
 	 * against 2 x), relative to the largest |grad P| over the unknowns, at full particles */
 	double *gx = calloc(p->count, sizeof *gx), *gy = calloc(p->count, sizeof *gy);
-	const struct mr_sizes sg = {l, K_SHORT, 2 * H};
+	const struct mr_sizes sg = {l, K_SHORT, 2 * H, NULL};
 	for (size_t i = 0; i < p->count; i++)
 		if (role[i] != PPE_UNKNOWN)
 			pr[i] = exact[i];
@@ -560,7 +560,7 @@ static void check_split_merge(void)
 	int corners = 1;
 	for (size_t k = 0; k < N; k++) {
 		double x = p->x[k], y = p->y[k], lk = l[k];
-		CHECK(mr_split(p, k, &next, kids[k]) == MPS_OK, "split %zu", k);
+		CHECK(mr_split(p, k, NULL, &next, kids[k]) == MPS_OK, "split %zu", k);
 		for (int c = 0; c < 4; c++) {
 			size_t s = kids[k][c];
 			corners &= fabs(fabs(p->x[s] - x) - 0.25 * lk) < 1e-15 &&
@@ -590,7 +590,7 @@ static void check_split_merge(void)
 	size_t dummy[4];
 	size_t before = p->count;
 	double x0 = p->x[0];
-	CHECK(mr_split(p, 0, &next, dummy) == MPS_ERR_CAPACITY && p->count == before &&
+	CHECK(mr_split(p, 0, NULL, &next, dummy) == MPS_ERR_CAPACITY && p->count == before &&
 	      p->x[0] == x0, "a full pool: MPS_ERR_CAPACITY, nothing changed");
 	for (size_t k = 0; k < N; k++)
 		mr_merge(p, kids[k], 4, &next);

@@ -319,11 +319,23 @@ enum mps_status config_steppable(const struct config *c, struct report *rep)
 {
 	if (c->resolution_levels == 0)
 		return MPS_OK;
+	/* what the time step takes with zones (docs/method.md 10.7): the standard PPE matrix
+	 * (the one with a radius and volume per particle) and the divergence source */
+	const char *need = NULL;
+	size_t key = 0;
+	if (c->ppe_laplacian != MPS_LAP_STANDARD)
+		need = "mps.ppe_laplacian = standard", key = OFF(ppe_laplacian);
+	else if (c->ppe_source != MPS_SRC_DIVERGENCE || c->ppe_ecs)
+		need = "mps.ppe_source = divergence and mps.ppe_ecs = 0",
+		key = c->ppe_ecs ? OFF(ppe_ecs) : OFF(ppe_source);
+	if (!need)
+		return MPS_OK;
 	return report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.levels = %d (%s): the "
-			   "time step does not take refined zones yet (docs/method.md 10.7; "
-			   "`mpsflow check` reports their layout) (allowed here: resolution.levels "
-			   "= 0)", c->path[0] ? c->path : "(defaults)", c->resolution_levels,
-			   where(c, OFF(resolution_levels)).s);
+			   "time step takes refined zones with the standard PPE and the divergence "
+			   "source (docs/method.md 10.7); the case's %s.%s (%s) is not (allowed with "
+			   "zones: %s)", c->path[0] ? c->path : "(defaults)", c->resolution_levels,
+			   where(c, OFF(resolution_levels)).s, config_keys[key_at(key)].section,
+			   config_keys[key_at(key)].name, where(c, key).s, need);
 }
 
 long config_every_steps(double interval, double dt)

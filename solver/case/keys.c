@@ -241,8 +241,8 @@ const struct key config_keys[] = {
 
 	KEY("resolution", "levels", K_INT, resolution_levels, "levels", "0",
 	    "refined zones nested around the body, each at twice the particles across D of the "
-	    "one around it (docs/method.md 10); 0 = uniform. Reported by check; run refuses "
-	    "them until the time step takes them", CC(0, 2)),
+	    "one around it (docs/method.md 10); 0 = uniform. Particles split entering a zone "
+	    "and merge leaving it (10.7)", CC(0, 2)),
 	ZONE_KEY(1, 0, "x0", "upstream edge x", "-2"),
 	ZONE_KEY(1, 1, "x1", "downstream edge x", "10"),
 	ZONE_KEY(1, 2, "y0", "lower edge y", "-3"),
@@ -255,6 +255,13 @@ const struct key config_keys[] = {
 	    "margin of a zone's edge to the next zone inside it, to the body and to the domain's "
 	    "ends, in the coarser level's spacing", GE(0),
 	    .note = "at least mps.re_l_over_dx"),
+	KEY("resolution", "ppe_max_iter", K_INT, ppe_corrections, "iterations", "20",
+	    "at most this many iterations a step of the consistent pressure where sizes meet "
+	    "(flexible GMRES from the symmetric solve, each preconditioned by a solve with the "
+	    "symmetric matrix; docs/method.md 10.7)", CC(1, 100)),
+	KEY("resolution", "ppe_tol", K_REAL, ppe_correction_tol, "-", "1e-5",
+	    "relative residual of the consistent pressure where sizes meet (the symmetric "
+	    "solve's is solver.ppe_tol)", CC(1e-12, 1e-2)),
 	KEY("catalyst", "interval", K_REAL, catalyst_interval, "s", NULL,
 	    "simulated time between calls of an in-situ pipeline that sets none (steps counted "
 	    "from step 0, as snapshots)", GT(0), .def_note = "1 D/U; t_end / 10 if U = 0"),

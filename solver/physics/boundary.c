@@ -28,7 +28,8 @@ void boundary_wall_velocities(const struct domain *dom, const struct particles *
 		double mx = p->x[i] - 2.0 * p->depth[i] * p->nx[i];
 		double my = p->y[i] - 2.0 * p->depth[i] * p->ny[i];
 		uint32_t buf[256];
-		size_t m = neighbours_query(nb, p, mx, my, dom->re_g, buf, 256);
+		const double re = dom->re_g * (p->l[i] / dom->geo.dx); /* at the wall's own spacing */
+		size_t m = neighbours_query(nb, p, mx, my, re, buf, 256);
 		if (m > 256)
 			m = 256;
 		double sw = 0.0, su = 0.0, sv = 0.0;
@@ -38,7 +39,7 @@ void boundary_wall_velocities(const struct domain *dom, const struct particles *
 				continue;
 			double ddx, ddy;
 			neighbours_separation(nb, p->x[j] - mx, p->y[j] - my, &ddx, &ddy);
-			double w = kernel_w(sqrt(ddx * ddx + ddy * ddy), dom->re_g);
+			double w = kernel_w(sqrt(ddx * ddx + ddy * ddy), re);
 			sw += w, su += w * p->u[j], sv += w * p->v[j];
 		}
 		if (sw > 0.0)
@@ -75,11 +76,11 @@ static inline double shepard_term(double r2, double re) { return kernel_w(sqrt(r
 void boundary_dummy_pressure(const struct domain *dom, struct particles *p,
 			     const struct neighbours *nb, const uint8_t *role)
 {
-	const double re = dom->re_g;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_FLUID || p->type[i] == MPS_GHOST || role[i] != PPE_NONE)
 			continue;
+		const double re = dom->re_g * (p->l[i] / dom->geo.dx); /* at its own spacing */
 		double sw = 0.0, sp = 0.0;
 		NEIGHBOURS_PAIRS(q, nb, p, i, re, role[q.j] != PPE_NONE)
 		{
@@ -181,6 +182,7 @@ enum mps_status boundary_update(const struct domain *dom, struct particles *p,
 			p->type[i] = MPS_FLUID;
 			p->x[i] = xnew, p->y[i] = g->row_y[k];
 			p->u[i] = U, p->v[i] = 0.0, p->p[i] = pb, p->n[i] = dom->n0_n;
+			p->l[i] = g->dx; /* a merge's leftover holds 0 */
 			p->id[i] = ctr->next_id++;
 		}
 		refills++;

@@ -32,12 +32,15 @@ enum mps_status domain_init(struct domain *dom, const struct config *cfg, struct
 	 * viscosity is stable for dt <= lambda/(4 nu) while n_i <= n0; half of it leaves room
 	 * for crowding: dt_visc = lambda_l/(8 nu) (0.33 dx^2/nu at re_l = 3.1 dx, against the
 	 * lattice's exact 1.10 dx^2/nu). */
-	dom->dt_cfl = cfg->u > 0.0 ? cfg->cfl * dx / cfg->u : HUGE_VAL;
-	dom->dt_visc = dom->lambda_l / (8.0 * cfg->nu);
+	/* with refined zones, the finest level's: the CFL limit scales with dx, the viscous one
+	 * (lambda) with dx^2 */
+	const double f = (double)(1 << cfg->resolution_levels);
+	dom->dt_cfl = cfg->u > 0.0 ? cfg->cfl * dx / f / cfg->u : HUGE_VAL;
+	dom->dt_visc = dom->lambda_l / (f * f) / (8.0 * cfg->nu);
 	dom->dt = cfg->dt > 0.0 ? cfg->dt : fmin(dom->dt_cfl, dom->dt_visc);
 	dom->steps = (struct stepping){ .dt0 = dom->dt, .dt1 = dom->dt, .switch_step = LONG_MAX };
 	if (cfg->cfl_developed > 0.0) { /* config_finish: dt from the Courant number, U > 0 */
-		dom->steps.dt1 = fmin(cfg->cfl_developed * dx / cfg->u, dom->dt_visc);
+		dom->steps.dt1 = fmin(cfg->cfl_developed * dx / f / cfg->u, dom->dt_visc);
 		dom->steps.switch_step = (long)ceil(cfg->cfl_developed_from / dom->dt - 1e-9);
 	}
 

@@ -233,6 +233,8 @@ enum mps_status lattice_snap(const struct config *c, double margin_radius, struc
 	memcpy(g->n_level, e.n_level, sizeof g->n_level);
 	g->n_pool = l.inflow ? (size_t)ceil(c->pool_margin * (double)g->n_col + 0.01 * (double)e.nf)
 			     : 0;
+	if (levels > 0) /* the three slots of each split before the merges give them back */
+		g->n_pool += (size_t)ceil(0.05 * (double)e.nf) + 64;
 	*lp = l, *boxp = box;
 	return MPS_OK;
 }

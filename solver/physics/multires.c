@@ -4,26 +4,9 @@
 #include <math.h>
 #include "physics/kernel.h"
 
-#define FOR_SELECTED(p, sel)                                                                \
+#define FOR_SELECTED(p, sel, s)                                                             \
 	_Pragma("omp parallel for schedule(static)") for (size_t i = 0; i < (p)->count; i++) \
-		if (MPS_MASK((p)->type[i]) & (sel).at)
-
-/* V_j / V_i = (l_j / l_i)^2 */
-static inline double volume_ratio(const struct mr_sizes *s, size_t i, uint32_t j)
-{
-	double a = s->l[j] / s->l[i];
-	return a * a;
-}
-
-/* The pair's weight at i, (V_j/V_i) W(r_ij; re_ij) (re_i/re_ij)^2: the kernel's integral
- * grows as re^2, and without the last factor a fine particle's coarse neighbours would
- * count (re_ij/re_i)^2 = 2.25 times their share (docs/method.md 10.2). */
-static inline double pair_weight(const struct mr_sizes *s, size_t i, uint32_t j, double r2,
-				 double rp)
-{
-	double a = s->k * s->l[i] / rp;
-	return volume_ratio(s, i, j) * kernel_w(sqrt(r2), rp) * a * a;
-}
+		if ((MPS_MASK((p)->type[i]) & (sel).at) && (!(s)->where || (s)->where[i]))
 
 /* The stencil's corrective matrix is used when det(M_i) / (trace/2)^2 exceeds this: 1 on a
  * full lattice, 0 for neighbours on one line (the operators.c test, det of c M > 1/4, on a
@@ -33,11 +16,11 @@ static inline double pair_weight(const struct mr_sizes *s, size_t i, uint32_t j,
 void mr_number_density(const struct particles *p, const struct neighbours *nb,
 		       const struct mr_sizes *s, struct op_sel sel, double *n)
 {
-	FOR_SELECTED(p, sel)
+	FOR_SELECTED(p, sel, s)
 	{
 		double sum = 0.0;
 		MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & sel.over)
-			sum += pair_weight(s, i, q.j, q.r2, q.rp);
+			sum += mr_pair_weight(s, i, q.j, q.r2, q.rp);
 		n[i] = sum;
 	}
 }
@@ -57,7 +40,7 @@ static inline int well_posed(const struct moments *m)
 void mr_gradient(const struct particles *p, const struct neighbours *nb, const struct mr_sizes *s,
 		 struct op_sel sel, const double *f, double *gx, double *gy)
 {
-	FOR_SELECTED(p, sel)
+	FOR_SELECTED(p, sel, s)
 	{
 		struct moments m = {0.0, 0.0, 0.0, 0.0};
 		double sx = 0.0, sy = 0.0;
@@ -65,7 +48,7 @@ void mr_gradient(const struct particles *p, const struct neighbours *nb, const s
 		{
 			if (q.r2 <= 0.0)
 				continue;
-			double vw = pair_weight(s, i, q.j, q.r2, q.rp);
+			double vw = mr_pair_weight(s, i, q.j, q.r2, q.rp);
 			double w = vw / q.r2, df = w * (f[q.j] - f[i]);
 			sx += df * q.dx, sy += df * q.dy;
 			m.mxx += w * q.dx * q.dx, m.mxy += w * q.dx * q.dy, m.myy += w * q.dy * q.dy;
@@ -86,7 +69,7 @@ void mr_divergence(const struct particles *p, const struct neighbours *nb,
 		   const struct mr_sizes *s, struct op_sel sel, const double *u, const double *v,
 		   double *div)
 {
-	FOR_SELECTED(p, sel)
+	FOR_SELECTED(p, sel, s)
 	{
 		struct moments m = {0.0, 0.0, 0.0, 0.0};
 		double sxx = 0.0, sxy = 0.0, syx = 0.0, syy = 0.0;
@@ -94,7 +77,7 @@ void mr_divergence(const struct particles *p, const struct neighbours *nb,
 		{
 			if (q.r2 <= 0.0)
 				continue;
-			double vw = pair_weight(s, i, q.j, q.r2, q.rp);
+			double vw = mr_pair_weight(s, i, q.j, q.r2, q.rp);
 			double w = vw / q.r2, uij = u[q.j] - u[i], vij = v[q.j] - v[i];
 			sxx += w * uij * q.dx, sxy += w * uij * q.dy;
 			syx += w * vij * q.dx, syy += w * vij * q.dy;
@@ -150,51 +133,112 @@ static int solve5(double a[5][5], double b[5], double x[5])
 	return 1;
 }
 
+/* The least-squares Laplacian at i is linear in f: lap_i = sum_j c_ij (f_j - f_i). With the
+ * Taylor basis e_j = (X, Y, X^2/2, XY, Y^2/2) in units of h = k l_i, the weights w_j and the
+ * moment matrix A = sum_j w_j e_j e_j^T, the fit's f_xx + f_yy is g . sum_j w_j e_j (f_j -
+ * f_i) / h^2 with A g = (0, 0, 1, 0, 1): c_ij = w_j (g . e_j) / h^2. Where A is singular
+ * (too few or too one-sided partners) the plain form, c_ij = 4 w_j / sum_j w_j r_ij^2. */
+struct ls_stencil {
+	double g[5], h, r2w;
+	int fitted; /* 0: the plain form */
+};
+
+static inline void ls_basis(const struct pair *q, double h, double e[5])
+{
+	const double X = q->dx / h, Y = q->dy / h;
+	e[0] = X, e[1] = Y, e[2] = 0.5 * X * X, e[3] = X * Y, e[4] = 0.5 * Y * Y;
+}
+
+static struct ls_stencil ls_stencil_at(const struct particles *p, const struct neighbours *nb,
+				       const struct mr_sizes *s, unsigned over, size_t i)
+{
+	struct ls_stencil st = {{0.0, 0.0, 1.0, 0.0, 1.0}, s->k * s->l[i], 0.0, 0};
+	double a[5][5] = {{0.0}}, e[5], g[5];
+	MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & over)
+	{
+		double w = mr_pair_weight(s, i, q.j, q.r2, q.rp);
+		ls_basis(&q, st.h, e);
+		for (int r = 0; r < 5; r++)
+			for (int c = r; c < 5; c++)
+				a[r][c] += w * e[r] * e[c];
+		st.r2w += w * q.r2;
+	}
+	for (int r = 0; r < 5; r++)
+		for (int c = 0; c < r; c++)
+			a[r][c] = a[c][r];
+	st.fitted = solve5(a, st.g, g);
+	if (st.fitted)
+		for (int r = 0; r < 5; r++)
+			st.g[r] = g[r];
+	return st;
+}
+
+static inline double ls_coefficient(const struct mr_sizes *s, const struct ls_stencil *st,
+				    size_t i, const struct pair *q)
+{
+	double w = mr_pair_weight(s, i, q->j, q->r2, q->rp), e[5];
+	if (!st->fitted)
+		return st->r2w > 0.0 ? 4.0 * w / st->r2w : 0.0;
+	ls_basis(q, st->h, e);
+	double ge = 0.0;
+	for (int r = 0; r < 5; r++)
+		ge += st->g[r] * e[r];
+	return w * ge / (st->h * st->h);
+}
+
+static double laplacian_at(const struct particles *p, const struct neighbours *nb,
+			   const struct mr_sizes *s, unsigned over, const double *f, size_t i)
+{
+	const struct ls_stencil st = ls_stencil_at(p, nb, s, over, i);
+	double lap = 0.0;
+	MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & over)
+		lap += ls_coefficient(s, &st, i, &q) * (f[q.j] - f[i]);
+	return lap;
+}
+
+size_t mr_laplacian_stencil(const struct particles *p, const struct neighbours *nb,
+			    const struct mr_sizes *s, unsigned over, size_t i, uint32_t *j,
+			    double *c, size_t cap)
+{
+	const struct ls_stencil st = ls_stencil_at(p, nb, s, over, i);
+	size_t m = 0;
+	MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & over)
+	{
+		if (m < cap)
+			j[m] = q.j, c[m] = ls_coefficient(s, &st, i, &q);
+		m++;
+	}
+	return m;
+}
+
 void mr_laplacian(const struct particles *p, const struct neighbours *nb, const struct mr_sizes *s,
 		  struct op_sel sel, const double *f, double *lap)
 {
-	FOR_SELECTED(p, sel)
-	{
-		/* the Taylor basis in units of i's radius: (X, Y, X^2/2, XY, Y^2/2), X = dx / h */
-		const double h = s->k * s->l[i];
-		double a[5][5] = {{0.0}}, b[5] = {0.0}, x[5];
-		double plain = 0.0, r2w = 0.0;
-		MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & sel.over)
-		{
-			double w = pair_weight(s, i, q.j, q.r2, q.rp);
-			double X = q.dx / h, Y = q.dy / h, df = f[q.j] - f[i];
-			const double e[5] = {X, Y, 0.5 * X * X, X * Y, 0.5 * Y * Y};
-			for (int r = 0; r < 5; r++) {
-				for (int c = r; c < 5; c++)
-					a[r][c] += w * e[r] * e[c];
-				b[r] += w * e[r] * df;
-			}
-			plain += w * df, r2w += w * q.r2;
-		}
-		for (int r = 0; r < 5; r++)
-			for (int c = 0; c < r; c++)
-				a[r][c] = a[c][r];
-		if (solve5(a, b, x))
-			lap[i] = (x[2] + x[4]) / (h * h);
-		else
-			lap[i] = r2w > 0.0 ? 4.0 * plain / r2w : 0.0;
-	}
+	FOR_SELECTED(p, sel, s)
+		lap[i] = laplacian_at(p, nb, s, sel.over, f, i);
 }
 
-enum mps_status mr_split(struct particles *p, size_t i, int64_t *next_id, size_t children[4])
+enum mps_status mr_split(struct particles *p, size_t i, const size_t *slots, int64_t *next_id,
+			 size_t children[4])
 {
 	double *l = p->l;
-	if (p->count + 3 > p->capacity)
+	if (!slots && p->count + 3 > p->capacity)
 		return MPS_ERR_CAPACITY;
 	static const double corner[4][2] = {{-1.0, -1.0}, {1.0, -1.0}, {-1.0, 1.0}, {1.0, 1.0}};
 	const double x = p->x[i], y = p->y[i], d = 0.25 * l[i], half = 0.5 * l[i];
 	children[0] = i;
 	for (int c = 1; c < 4; c++) {
-		enum mps_status st = particles_add(p, x, y, (enum mps_type)p->type[i],
-						   (enum mps_wall_kind)p->wall[i], &children[c]);
-		if (st != MPS_OK) /* not reached: room checked above */
-			return st;
+		if (slots) {
+			children[c] = slots[c - 1];
+		} else {
+			enum mps_status st = particles_add(p, x, y, (enum mps_type)p->type[i],
+							   (enum mps_wall_kind)p->wall[i], &children[c]);
+			if (st != MPS_OK) /* not reached: room checked above */
+				return st;
+		}
 		size_t k = children[c];
+		p->type[k] = p->type[i], p->wall[k] = p->wall[i];
+		p->nx[k] = p->ny[k] = p->depth[k] = 0.0;
 		p->u[k] = p->u[i], p->v[k] = p->v[i], p->p[k] = p->p[i], p->n[k] = p->n[i];
 		p->out[k] = p->out[i];
 	}

@@ -34,7 +34,9 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <math.h>
 #include "base/status.h"
+#include "physics/kernel.h"
 #include "physics/neighbours.h"
 #include "physics/operators.h"
 #include "physics/particles.h"
@@ -43,15 +45,34 @@
  * k = re / l, and the largest spacing present (m), which sets the pair loop's reach k l_max
  * (the neighbour lists must hold partners within it: cut-off >= k l_max plus the skin). */
 struct mr_sizes {
-	const double *l; /* m, per slot */
-	double k;        /* re / l */
-	double l_max;    /* m */
+	const double *l;      /* m, per slot */
+	double k;             /* re / l */
+	double l_max;         /* m */
+	const uint8_t *where; /* NULL: every particle the op_sel selects; else only those with
+				 where[i] != 0 (the time step's mixed rows, sim_sizes.h) */
 };
 
 /* The pair's radius re_ij = k (l_i + l_j) / 2 (m). */
 static inline double mr_pair_radius(const struct mr_sizes *s, size_t i, uint32_t j)
 {
 	return s->k * 0.5 * (s->l[i] + s->l[j]);
+}
+
+/* V_j / V_i = (l_j / l_i)^2 */
+static inline double mr_volume_ratio(const struct mr_sizes *s, size_t i, uint32_t j)
+{
+	double a = s->l[j] / s->l[i];
+	return a * a;
+}
+
+/* The pair's weight at i, (V_j/V_i) W(r_ij; re_ij) (re_i/re_ij)^2, rp = re_ij: the kernel's
+ * integral grows as re^2, and without the last factor a fine particle's coarse neighbours
+ * would count (re_ij/re_i)^2 = 2.25 times their share (docs/method.md 10.2). */
+static inline double mr_pair_weight(const struct mr_sizes *s, size_t i, uint32_t j, double r2,
+				    double rp)
+{
+	double a = s->k * s->l[i] / rp;
+	return mr_volume_ratio(s, i, j) * kernel_w(sqrt(r2), rp) * a * a;
 }
 
 /* MR_PAIRS(q, nb, p, i, sizes, keep) statement: NEIGHBOURS_PAIRS over the reach k l_max,
@@ -70,13 +91,20 @@ void mr_divergence(const struct particles *p, const struct neighbours *nb,
 		   double *div);
 void mr_laplacian(const struct particles *p, const struct neighbours *nb, const struct mr_sizes *s,
 		  struct op_sel sel, const double *f, double *lap);
+/* The same as a stencil at particle i: lap_i = sum_k c[k] (f[j[k]] - f_i) over the partners
+ * of type mask `over` (the pair loop's order), at most cap written; returns how many there
+ * are (the caller's arrays hold them when that is at most cap). */
+size_t mr_laplacian_stencil(const struct particles *p, const struct neighbours *nb,
+			    const struct mr_sizes *s, unsigned over, size_t i, uint32_t *j,
+			    double *c, size_t cap);
 
 /* Split particle i (spacing p->l[i]) into four of spacing l / 2 at (x +/- l/4, y +/- l/4),
- * each with i's velocity and pressure: slot i becomes the first, three slots are appended
+ * each with i's velocity and pressure: slot i becomes the first, the other three take the
+ * slots slots[0..2] (ghosts the caller found) or, with slots NULL, are appended
  * (particles_add). Each of the four gets a new permanent id from *next_id (advanced by 4).
- * children[0..3] receive the four slots. MPS_ERR_CAPACITY, with nothing changed, when the
- * pool has fewer than three free slots. */
-enum mps_status mr_split(struct particles *p, size_t i, int64_t *next_id,
+ * children[0..3] receive the four slots. MPS_ERR_CAPACITY, with nothing changed, when
+ * slots is NULL and the pool has fewer than three free slots. */
+enum mps_status mr_split(struct particles *p, size_t i, const size_t *slots, int64_t *next_id,
 			 size_t children[4]) MPS_MUST_CHECK;
 
 /* Merge the m particles of slots idx[0..m) (m >= 2, all fluid) into one at their

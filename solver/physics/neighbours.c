@@ -151,6 +151,7 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 	for (size_t i = 0; i < p->count; i++) {
 		uint32_t c = nb->cell_of[i];
 		uint32_t k = 0, in = 0; /* all partners, inner ones (written from the front) */
+		const double rci2 = nb->reach ? nb->reach[i] * nb->reach[i] : rc2;
 		if (c != UINT32_MAX) {
 			int cx = (int)(c % (uint32_t)ncx), cy = (int)(c / (uint32_t)ncx);
 			uint32_t *li = nb->list + i * nb->max_per;
@@ -176,7 +177,7 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 							dy -= dy > 0.5 * ly ? ly : dy < -0.5 * ly ? -ly : 0.0;
 						double r2 = dx * dx + dy * dy;
 						uint32_t j = items[q];
-						if (r2 < rc2 && j != i) {
+						if (r2 < rci2 && j != i) {
 							/* outer partners from the back of the slots */
 							if (k < max_per)
 								li[r2 < ri2 ? in : max_per - 1 - (k - in)] = j;

@@ -67,6 +67,8 @@ struct neighbours {
 	double inner_cutoff;  /* m; = cutoff until neighbours_split */
 	double inner_radius;  /* m: the largest operator radius the inner part serves */
 	uint32_t *list;       /* capacity * max_per */
+	const double *reach;  /* NULL: every list to the cut-off; else i's list to reach[i] (m,
+				 <= cutoff): particles of several sizes (neighbours_set_reach) */
 };
 
 enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
@@ -77,6 +79,14 @@ void neighbours_destroy(struct neighbours **nb);
  * inner_radius (= inner_cutoff minus the same skin as the whole list's) may use only them.
  * Requires inner_radius <= inner_cutoff <= cutoff. */
 void neighbours_split(struct neighbours *nb, double inner_cutoff, double inner_radius);
+
+/* Lists built from now on hold i's partners within reach[i] (m, at most the cut-off; the
+ * caller keeps the array alive and current), or all within the cut-off with reach NULL.
+ * The inner part stays the partners within the inner cut-off as well. */
+static inline void neighbours_set_reach(struct neighbours *nb, const double *reach)
+{
+	nb->reach = reach;
+}
 
 /* Rebuild the grid and every list from the current positions. On MPS_ERR_CAPACITY,
  * *worst receives the slot of a particle with too many neighbours. */

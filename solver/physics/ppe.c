@@ -555,18 +555,23 @@ static void remove_mean(struct ppe *s, double *v, size_t n)
 		v[i] -= mean;
 }
 
-static void cg(struct ppe *s, enum mps_ppe_solver m, double *x, struct ppe_stats *st)
+/* CG on the assembled matrix with right-hand side b (a->b for a solve; another vector for
+ * the preconditioner of ppe_correct, with fresh = 0: the preconditioner of the last fresh
+ * call reused). */
+static void cg(struct ppe *s, enum mps_ppe_solver m, const double *b, double *x, int fresh,
+	       struct ppe_stats *st)
 {
 	const struct ppe_csr *a = &s->a;
 	size_t n = a->n;
-	double bnorm = sqrt(dot(s, a->b, a->b, n));
+	double bnorm = sqrt(dot(s, b, b, n));
 	st->iterations = 0;
 	if (bnorm == 0.0) {
 		memset(x, 0, n * sizeof *x);
 		st->residual = 0.0, st->converged = 1;
 		return;
 	}
-	if (m == MPS_PPE_CG_IC0) {
+	if (!fresh) {
+	} else if (m == MPS_PPE_CG_IC0) {
 		ic0_factor(s);
 	} else if (m == MPS_PPE_CG_AMG) {
 		if (amg_setup(s->amg, n, a->row_start, a->col, a->val) != MPS_OK) {
@@ -582,7 +587,7 @@ static void cg(struct ppe *s, enum mps_ppe_solver m, double *x, struct ppe_stats
 	spmv(a, x, s->q);
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < n; i++)
-		s->r[i] = a->b[i] - s->q[i];
+		s->r[i] = b[i] - s->q[i];
 	precondition(s, m, s->r, s->z);
 	memcpy(s->d, s->z, n * sizeof(double));
 	double rz = dot(s, s->r, s->z, n);
@@ -610,7 +615,7 @@ static void cg(struct ppe *s, enum mps_ppe_solver m, double *x, struct ppe_stats
 	spmv(a, x, s->q);
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < n; i++)
-		s->r[i] = a->b[i] - s->q[i];
+		s->r[i] = b[i] - s->q[i];
 	st->iterations = it;
 	st->residual = sqrt(dot(s, s->r, s->r, n)) / bnorm;
 	st->converged = st->residual <= 10.0 * s->tol;
@@ -729,7 +734,7 @@ enum mps_status ppe_resolve(struct ppe *s, enum mps_ppe_solver method, double *x
 					 "the pressure solver was created without the storage of "
 					 "the method asked for (%d)", (int)method);
 		else
-			cg(s, method, x, st);
+			cg(s, method, s->a.b, x, 1, st);
 		if (rc == MPS_OK && s->singular)
 			remove_mean(s, x, n);
 	}
@@ -766,5 +771,137 @@ enum mps_status ppe_solve(struct ppe *s, const struct particles *p, const struct
 	for (size_t i = 0; i < p->count; i++)
 		if (role[i] == PPE_DIRICHLET)
 			pressure[i] = p_out;
+	return MPS_OK;
+}
+
+/* The defect at the unknowns' rows: D(x) in row order from x in row order, through the
+ * caller's function on particle slots (x at the unknowns, dirichlet elsewhere). */
+static void defect_rows(struct ppe *s, const struct particles *p, const uint8_t *role,
+			const struct ppe_defect *df, const double *x, double dirichlet, double *out)
+{
+	const struct ppe_csr *a = &s->a;
+	for (size_t i = 0; i < p->count; i++)
+		df->xp[i] = role[i] == PPE_UNKNOWN ? 0.0 : role[i] == PPE_DIRICHLET ? dirichlet : 0.0;
+	for (size_t r = 0; r < a->n; r++)
+		df->xp[a->particle[r]] = x[r];
+	df->apply(df->ctx, df->xp, df->dp);
+	for (size_t r = 0; r < a->n; r++)
+		out[r] = df->dp[a->particle[r]];
+}
+
+/* The preconditioner's CG tolerance: measured on the Taylor-Green vortex with a refined
+ * patch, 1e-1 / 1e-2 / 1e-5 take the same 10 outer iterations a step and 2 / 3 / 6 CG
+ * iterations each (docs/method.md 10.7). */
+#define CORRECT_INNER_TOL 0.1
+
+enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint8_t *role,
+			    double p_out, const struct ppe_defect *df, int max_outer, double tol,
+			    double *pressure, struct ppe_stats *st, struct report *rep)
+{
+	const struct ppe_csr *a = &s->a;
+	const size_t n = a->n, m = (size_t)max_outer;
+	st->iterations = 0;
+	if (n == 0 || m == 0)
+		return MPS_OK;
+	double t0 = clock_seconds();
+	/* V: m + 1 Arnoldi vectors, Z: m preconditioned ones, x, w; H (m + 1) x m, Givens c,
+	 * s, g; y */
+	double *mem = malloc(((2 * m + 3) * n + (m + 1) * m + 3 * (m + 1) + m) * sizeof *mem);
+	if (!mem)
+		return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the pressure's correction "
+				   "(%zu unknowns)", n);
+	double *V = mem, *Z = V + (m + 1) * n, *x = Z + m * n, *w = x + n;
+	double *H = w + n, *cs = H + (m + 1) * m, *sn = cs + (m + 1), *g = sn + (m + 1);
+	double *y = g + (m + 1);
+	for (size_t r = 0; r < n; r++)
+		x[r] = pressure[a->particle[r]];
+	/* r0 = b - A x + D(x) at the full field (Dirichlet rows at p_out) */
+	defect_rows(s, p, role, df, x, p_out, w);
+	spmv(a, x, V);
+	double bnorm = sqrt(dot(s, a->b, a->b, n));
+	for (size_t r = 0; r < n; r++)
+		V[r] = a->b[r] - V[r] + w[r];
+	if (s->singular)
+		remove_mean(s, V, n);
+	double beta = sqrt(dot(s, V, V, n));
+	const double target = tol * (bnorm > 0.0 ? bnorm : 1.0);
+	size_t k = 0;
+	int inner = 0;
+	if (beta > target) {
+		for (size_t r = 0; r < n; r++)
+			V[r] /= beta;
+		memset(g, 0, (m + 1) * sizeof *g);
+		g[0] = beta;
+		for (k = 0; k < m; k++) {
+			double *vk = V + k * n, *zk = Z + k * n, *vn = V + (k + 1) * n;
+			struct ppe_stats cs_st;
+			memset(zk, 0, n * sizeof *zk);
+			/* z = A^-1 v by CG with the solve's preconditioner (CHOLMOD's: Jacobi) */
+			const int direct_solver = s->solver == MPS_PPE_CHOLMOD;
+			const double tol_solve = s->tol; /* a loose solve: FGMRES takes it */
+			s->tol = CORRECT_INNER_TOL;
+			cg(s, direct_solver ? MPS_PPE_CG_JACOBI : s->solver, vk, zk,
+			   direct_solver && k == 0, &cs_st);
+			s->tol = tol_solve;
+			inner += cs_st.iterations;
+			if (s->singular)
+				remove_mean(s, zk, n);
+			defect_rows(s, p, role, df, zk, 0.0, w); /* K' z = A z - D(z) */
+			spmv(a, zk, vn);
+			for (size_t r = 0; r < n; r++)
+				vn[r] -= w[r];
+			if (s->singular) /* the Krylov space in the range of the singular A */
+				remove_mean(s, vn, n);
+			for (size_t j = 0; j <= k; j++) { /* modified Gram-Schmidt */
+				double h = dot(s, vn, V + j * n, n);
+				H[j * m + k] = h;
+				for (size_t r = 0; r < n; r++)
+					vn[r] -= h * V[j * n + r];
+			}
+			double hn = sqrt(dot(s, vn, vn, n));
+			H[(k + 1) * m + k] = hn;
+			if (hn > 0.0)
+				for (size_t r = 0; r < n; r++)
+					vn[r] /= hn;
+			for (size_t j = 0; j < k; j++) { /* the earlier rotations on column k */
+				double h0 = H[j * m + k], h1 = H[(j + 1) * m + k];
+				H[j * m + k] = cs[j] * h0 + sn[j] * h1;
+				H[(j + 1) * m + k] = -sn[j] * h0 + cs[j] * h1;
+			}
+			double h0 = H[k * m + k], h1 = H[(k + 1) * m + k], rr = hypot(h0, h1);
+			cs[k] = rr > 0.0 ? h0 / rr : 1.0, sn[k] = rr > 0.0 ? h1 / rr : 0.0;
+			H[k * m + k] = rr, H[(k + 1) * m + k] = 0.0;
+			g[k + 1] = -sn[k] * g[k], g[k] = cs[k] * g[k];
+			if (fabs(g[k + 1]) <= target || hn == 0.0) {
+				k++;
+				break;
+			}
+		}
+		for (size_t j = k; j-- > 0;) { /* H y = g, upper triangular */
+			double v = g[j];
+			for (size_t c = j + 1; c < k; c++)
+				v -= H[j * m + c] * y[c];
+			y[j] = H[j * m + j] != 0.0 ? v / H[j * m + j] : 0.0;
+		}
+		for (size_t j = 0; j < k; j++)
+			for (size_t r = 0; r < n; r++)
+				x[r] += y[j] * Z[j * n + r];
+		if (s->singular)
+			remove_mean(s, x, n);
+	}
+	/* the consistent system's true residual */
+	defect_rows(s, p, role, df, x, p_out, w);
+	spmv(a, x, V);
+	for (size_t r = 0; r < n; r++)
+		V[r] = a->b[r] - V[r] + w[r];
+	if (s->singular)
+		remove_mean(s, V, n);
+	st->residual = sqrt(dot(s, V, V, n)) / (bnorm > 0.0 ? bnorm : 1.0);
+	st->converged = st->residual <= 10.0 * tol;
+	st->iterations = (int)k, st->inner_iterations = inner;
+	for (size_t r = 0; r < n; r++)
+		pressure[a->particle[r]] = x[r];
+	free(mem);
+	st->solve_s = clock_seconds() - t0;
 	return MPS_OK;
 }

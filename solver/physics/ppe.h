@@ -28,6 +28,7 @@ enum ppe_role { PPE_NONE = 0, PPE_UNKNOWN = 1, PPE_DIRICHLET = 2 };
 struct ppe_stats {
 	size_t unknowns, nnz;
 	int iterations;
+	int inner_iterations; /* ppe_correct: the CG iterations of its preconditioner */
 	double residual;   /* final ||b - A x|| / ||b|| (0 when b = 0) */
 	int converged;
 	int singular;      /* 1 when the all-Neumann projection was used */
@@ -96,5 +97,25 @@ const struct ppe_csr *ppe_system(const struct ppe *ppe);
  * in unknown order). For tests: CG against CHOLMOD. */
 enum mps_status ppe_resolve(struct ppe *ppe, enum mps_ppe_solver method, double *x,
 			    struct ppe_stats *stats, struct report *rep) MPS_MUST_CHECK;
+
+/* Where the symmetric matrix A is not consistent (particles of several sizes meeting,
+ * docs/method.md 10.3), the caller's consistent operator K' = A - D, D its defect (zero
+ * but in a few rows): apply(ctx, x, d) writes d_i = (A x - K' x)_i at every slot from x
+ * at every slot (xp, dp: the caller's scratch of the pool's size). */
+struct ppe_defect {
+	void (*apply)(void *ctx, const double *x, double *d);
+	void *ctx;
+	double *xp, *dp;
+};
+
+/* After ppe_solve: solve K' x = b (the assembled right-hand side; Dirichlet rows at p_out)
+ * from the pressure in (ppe_solve's solution) by flexible GMRES, at most max_outer
+ * iterations, each preconditioned by a CG solve with the symmetric matrix (its
+ * preconditioner reused), to tol of |b|. stats: the outer iterations, the inner CG
+ * iterations summed, the consistent system's residual; converged within 10 tol. */
+enum mps_status ppe_correct(struct ppe *ppe, const struct particles *p, const uint8_t *role,
+			    double p_out, const struct ppe_defect *defect, int max_outer, double tol,
+			    double *pressure, struct ppe_stats *stats,
+			    struct report *rep) MPS_MUST_CHECK;
 
 #endif

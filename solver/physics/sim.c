@@ -19,6 +19,8 @@
 #include "physics/kernel.h"
 #include "physics/lattice.h"
 #include "physics/operators.h"
+#include "physics/refine.h"
+#include "physics/sim_sizes.h"
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -50,6 +52,13 @@ static double uniform_pm1(uint64_t *st)
 	return 2.0 * ((double)(xorshift(st) >> 11) / 9007199254740992.0) - 1.0;
 }
 
+/* An operator's radius re at every particle: one value for a one-size case, re l_i / dx with
+ * refined zones (the arrays sizes_prepare fills; NULL without zones). */
+static inline struct op_scale radius_of(double re, const double *at)
+{
+	return at ? (struct op_scale){re, at} : OP_UNIFORM(re);
+}
+
 /* The case's initial velocity and pressure (uniform U, or the Taylor-Green vortex of the
  * box), and the optional random perturbation of fluid positions. */
 static void initial_fields(const struct domain *dom, struct particles *p)
@@ -78,8 +87,17 @@ static void initial_fields(const struct domain *dom, struct particles *p)
 	}
 }
 
-static enum mps_status workspace_create(struct workspace *w, size_t cap)
+static enum mps_status workspace_create(struct workspace *w, size_t cap, int sized)
 {
+	if (sized) {
+		double **more[] = {&w->re_at,      &w->vol_at, &w->row_factor, &w->rhs,
+				   &w->lap,        &w->re_n_at, &w->re_g_at, &w->reach};
+		for (size_t k = 0; k < sizeof more / sizeof more[0]; k++)
+			if (!(*more[k] = calloc(cap, sizeof(double))))
+				return MPS_ERR_SYSTEM;
+		if (!(w->mixed = calloc(cap, 1)))
+			return MPS_ERR_SYSTEM;
+	}
 	double **arrays[] = {&w->u_star,       &w->v_star,       &w->wall_u,      &w->wall_v,
 			     &w->visc_body_x,  &w->visc_body_y,  &w->collision_du, &w->collision_dv,
 			     &w->div,          &w->source,       &w->grad_px,     &w->grad_py,
@@ -102,8 +120,16 @@ static void workspace_destroy(struct workspace *w)
 	free(w->shift_dx), free(w->shift_dy), free(w->shift_du), free(w->shift_dv);
 	free(w->ecs_density), free(w->ecs_rate);
 	free(w->role), free(w->perm), free(w->permute_buf);
+	free(w->mixed), free(w->re_at), free(w->vol_at), free(w->row_factor), free(w->rhs);
+	free(w->lap), free(w->re_n_at), free(w->re_g_at), free(w->reach);
 	memset(w, 0, sizeof *w);
 }
+
+/* The spacing (m) whose density the lists' slots are counted at: dx, or with zones dx/2. A
+ * list reaches only its own particle's pair radii (sizes_reach), and zones nest one level
+ * at a time, so the longest is a coarse particle's at a finer zone's edge: fewer than its
+ * reach's disc at the finer density whatever the levels (test_layout: 89 of 328 slots). */
+static double slots_dx(const struct geometry *g) { return g->levels > 0 ? 0.5 * g->dx : g->dx; }
 
 /* The neighbour lists (cut-off re_max + skin, split at the short radii) and the PPE. */
 static enum mps_status solver_parts_create(struct sim *s, struct report *rep)
@@ -112,7 +138,7 @@ static enum mps_status solver_parts_create(struct sim *s, struct report *rep)
 	const double dx = dom->geo.dx;
 	const size_t cap = s->p->capacity;
 	const double cutoff = dom->re_max + SKIN_OVER_DX * dx;
-	const size_t slots = list_slots(cutoff / dx);
+	const size_t slots = list_slots(cutoff / slots_dx(&dom->geo));
 	enum mps_status rc = neighbours_create(&dom->box, cutoff, cap, slots, &s->nb);
 	if (rc == MPS_ERR_INPUT)
 		return report_fail(rep, rc,
@@ -127,7 +153,9 @@ static enum mps_status solver_parts_create(struct sim *s, struct report *rep)
 	rc = ppe_create(cap, slots, dom->cfg.ppe_solver, dom->cfg.ppe_tol, dom->cfg.ppe_max_iter,
 			dom->cfg.ppe_laplacian, &s->ppe);
 	if (rc == MPS_OK)
-		rc = workspace_create(&s->work, cap);
+		rc = workspace_create(&s->work, cap, dom->geo.levels > 0);
+	if (rc == MPS_OK && s->work.reach)
+		neighbours_set_reach(s->nb, s->work.reach);
 	if (rc != MPS_OK)
 		return report_fail(rep, rc, "%s: out of memory for the solver's arrays of %zu "
 				   "particles", dom->cfg.name, cap);
@@ -157,9 +185,16 @@ enum mps_status sim_create(const struct config *cfg, struct sim **out, struct re
 	boundary_flag_band(dom, s->p);
 	/* initial number density, for output and diagnostics */
 	size_t worst = 0;
-	if (neighbours_build(s->nb, s->p, &worst) == MPS_OK)
-		op_number_density(s->p, s->nb, OP_UNIFORM(dom->re_n),
-				  (struct op_sel){MPS_MASK_ACTIVE, MPS_MASK_ACTIVE}, s->p->n);
+	if (s->work.reach)
+		sizes_reach(dom, s->p, s->work.reach);
+	if (neighbours_build(s->nb, s->p, &worst) == MPS_OK) {
+		const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
+		if (dom->geo.levels > 0)
+			sizes_prepare(dom, s->p, s->nb, &s->work);
+		op_number_density(s->p, s->nb, radius_of(dom->re_n, s->work.re_n_at), all, s->p->n);
+		if (dom->geo.levels > 0)
+			sizes_mixed_density(dom, s->p, s->nb, &s->work, all);
+	}
 	*out = s;
 	return MPS_OK;
 }
@@ -196,7 +231,7 @@ void sim_memory_estimate(const struct domain *dom, int threads, struct sim_memor
 	const double active = cap - (double)g->n_pool;
 	const double rows = (double)(g->n_fluid0 + g->n_wall1); /* PPE unknowns, at most */
 	const double cutoff = dom->re_max + SKIN_OVER_DX * dx;
-	const double slots = (double)list_slots(cutoff / dx);
+	const double slots = (double)list_slots(cutoff / slots_dx(g));
 	/* entries per PPE row: the mean number of particles within re_l at the lattice's
 	 * density, the row's own included (a disordered flow has pi (re_l/dx)^2 on average, a
 	 * little more than the perfect lattice's count) */
@@ -212,6 +247,8 @@ void sim_memory_estimate(const struct domain *dom, int threads, struct sim_memor
 	m->neighbours = cap * (double)MEM_NEIGHBOURS + active * slots * sizeof(uint32_t) +
 			cells * sizeof(uint32_t);
 	m->workspace = cap * (double)MEM_WORKSPACE;
+	if (g->levels > 0) /* sim_sizes.h: mixed and eight arrays (re_at .. reach) */
+		m->workspace += cap * (8.0 * sizeof(double) + 1.0);
 	/* the matrix: allocated for slots + 1 entries a row, but only its filled head (the rows
 	 * are packed) is ever touched */
 	m->ppe = cap * (double)MEM_PPE_VECTORS + nnz * (sizeof(uint32_t) + sizeof(double)) +
@@ -272,6 +309,8 @@ static enum mps_status find_neighbours(const struct domain *dom, struct particle
 		neighbours_cell_order(nb, p, w->perm);
 		particles_permute(p, w->perm, w->permute_buf);
 	}
+	if (w->reach) /* particles of several sizes: each list to its own reach */
+		sizes_reach(dom, p, w->reach);
 	size_t worst = 0;
 	enum mps_status rc = neighbours_build(nb, p, &worst);
 	if (rc != MPS_OK)
@@ -308,6 +347,7 @@ static void predict(const struct domain *dom, struct particles *p, const struct 
 	const double c = cfg->nu * dom->coef_lap, dt = w->dt, gx = cfg->body_force_x;
 	const struct op_velocity field = {p->u, p->v, w->wall_u, w->wall_v, 0,
 					  cfg->y_boundary == MPS_Y_NOSLIP};
+	const int sized = dom->geo.levels > 0;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID) {
@@ -320,11 +360,18 @@ static void predict(const struct domain *dom, struct particles *p, const struct 
 			w->u_star[i] = U, w->v_star[i] = 0.0;
 			continue;
 		}
-		const struct op_lap_sums lap = op_laplacian_sums(p, nb, i, dom->re_l, &field);
-		w->u_star[i] = p->u[i] + dt * (c * lap.u + gx);
-		w->v_star[i] = p->v[i] + dt * (c * lap.v);
-		w->visc_body_x[i] = c * lap.body_u, w->visc_body_y[i] = c * lap.body_v;
+		double re = dom->re_l, ci = c; /* at the particle's own spacing (lambda ~ l^2) */
+		if (sized) {
+			const double a = p->l[i] / dom->geo.dx;
+			re *= a, ci /= a * a;
+		}
+		const struct op_lap_sums lap = op_laplacian_sums(p, nb, i, re, &field);
+		w->u_star[i] = p->u[i] + dt * (ci * lap.u + gx);
+		w->v_star[i] = p->v[i] + dt * (ci * lap.v);
+		w->visc_body_x[i] = ci * lap.body_u, w->visc_body_y[i] = ci * lap.body_v;
 	}
+	if (sized)
+		sizes_mixed_viscosity(dom, p, nb, w);
 	/* positions to r* (fluid and piston); p->u keeps u^n until the correction */
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_FLUID) {
@@ -350,28 +397,32 @@ static inline double approach_speed(double dx, double dy, double r2, double du, 
 	return du * *nx + dv * *ny;
 }
 
-/* Step 2: collision. Pairs closer than alpha_c dx and approaching lose their approaching
- * normal velocity with restitution e (equal masses; a wall partner is infinitely heavy).
- * Jacobi (gather) form: every fluid particle sums its own changes, so the result does not
- * depend on the order or thread count. Returns the number of collision events. */
+/* Step 2: collision. Pairs closer than alpha_c times their mean spacing (l_i + l_j)/2 (dx
+ * in a one-size case) and approaching lose their approaching normal velocity with
+ * restitution e, shared by volume: (1 + e) V_j/(V_i + V_j) of it at i (the uniform
+ * (1 + e)/2; a wall partner is infinitely heavy, 1 + e). Jacobi (gather) form: every fluid
+ * particle sums its own changes, so the result does not depend on the order or thread
+ * count. Returns the number of collision events. */
 static size_t collide(const struct domain *dom, struct particles *p, const struct neighbours *nb,
 		      struct workspace *w)
 {
-	const double dist = dom->cfg.collision_over_dx * dom->geo.dx, e = dom->cfg.restitution;
-	if (dist <= 0.0)
+	const double alpha = dom->cfg.collision_over_dx, e = dom->cfg.restitution;
+	if (alpha <= 0.0)
 		return 0;
+	const double reach = alpha * dom->geo.dx; /* the largest pair's distance */
 	double *du = w->collision_du, *dv = w->collision_dv;
-	const double *us = w->u_star, *vs = w->v_star;
+	const double *us = w->u_star, *vs = w->v_star, *l = p->l;
 	size_t events = 0;
 #pragma omp parallel for schedule(static) reduction(+ : events)
 	for (size_t i = 0; i < p->count; i++) {
 		du[i] = dv[i] = 0.0;
 		if (p->type[i] != MPS_FLUID)
 			continue;
-		NEIGHBOURS_PAIRS(q, nb, p, i, dist, 1)
+		NEIGHBOURS_PAIRS(q, nb, p, i, reach, 1)
 		{
 			const uint32_t j = q.j;
-			if (q.r2 <= 0.0)
+			const double dist = alpha * (0.5 * (l[i] + l[j]));
+			if (q.r2 <= 0.0 || q.r2 >= dist * dist)
 				continue;
 			double nx, ny;
 			double vn = approach_speed(q.dx, q.dy, q.r2, us[i] - us[j], vs[i] - vs[j], &nx,
@@ -379,7 +430,8 @@ static size_t collide(const struct domain *dom, struct particles *p, const struc
 			if (vn <= 0.0)
 				continue;
 			int wall = p->type[j] != MPS_FLUID;
-			double f = wall ? (1.0 + e) : 0.5 * (1.0 + e);
+			const double vi = l[i] * l[i], vj = l[j] * l[j];
+			double f = wall ? (1.0 + e) : vj / (vi + vj) * (1.0 + e);
 			du[i] -= f * vn * nx;
 			dv[i] -= f * vn * ny;
 			events += wall || i < j;
@@ -404,8 +456,10 @@ static const struct op_sel fluid_only = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE};
 static void divergence(const struct domain *dom, const struct particles *p,
 		       const struct neighbours *nb, struct op_sel at, struct workspace *w)
 {
-	op_divergence(p, nb, OP_UNIFORM(dom->re_g), OP_UNIFORM(dom->n0_g), at,
+	op_divergence(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g), at,
 		      dom->cfg.divergence == MPS_DIV_CORRECTED, w->u_star, w->v_star, w->div);
+	if (dom->geo.levels > 0)
+		sizes_mixed_divergence(dom, p, nb, w, at, w->u_star, w->v_star, w->div);
 }
 
 /* The divergence of the velocity in w->u_star the source uses (Step 4; mps.ppe_source):
@@ -419,8 +473,10 @@ static void source_divergence(const struct domain *dom, const struct particles *
 					   dom->cfg.divergence == MPS_DIV_CORRECTED, w->u_star,
 					   w->v_star, div);
 	else
-		op_divergence(p, nb, OP_UNIFORM(dom->re_g), OP_UNIFORM(dom->n0_g), at,
+		op_divergence(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g), at,
 			      dom->cfg.divergence == MPS_DIV_CORRECTED, w->u_star, w->v_star, div);
+	if (dom->geo.levels > 0) /* config_steppable: zones take the divergence source */
+		sizes_mixed_divergence(dom, p, nb, w, at, w->u_star, w->v_star, div);
 }
 
 /* The error-compensating source's inputs at the step's start (mps.ppe_ecs, docs/method.md
@@ -498,12 +554,17 @@ static enum mps_status solve_pressure(const struct domain *dom, struct particles
 				      struct report *rep)
 {
 	boundary_roles(dom, p, piston_front, w->role);
-	source(dom, p, w->role, w->div, w, w->source);
 	struct ppe_stats st;
 	struct report why = report_to(NULL);
-	const struct ppe_matrix m = ppe_matrix_of(dom);
-	enum mps_status rc = ppe_solve(ppe, p, nb, &m, w->role, w->source, dom->cfg.p_out,
-				       dom->cfg.eps_rel, p->p, &st, &why);
+	enum mps_status rc;
+	if (dom->geo.levels > 0) {
+		rc = sizes_pressure(dom, p, nb, ppe, w, &st, &why);
+	} else {
+		source(dom, p, w->role, w->div, w, w->source);
+		const struct ppe_matrix m = ppe_matrix_of(dom);
+		rc = ppe_solve(ppe, p, nb, &m, w->role, w->source, dom->cfg.p_out, dom->cfg.eps_rel,
+			       p->p, &st, &why);
+	}
 	if (rc != MPS_OK)
 		return report_fail(rep, rc, "step %ld: %s", step, why.last);
 	d->n_unknowns = st.unknowns;
@@ -520,9 +581,11 @@ static void pressure_gradient(const struct domain *dom, struct particles *p,
 			      const struct neighbours *nb, struct workspace *w)
 {
 	boundary_dummy_pressure(dom, p, nb, w->role);
-	op_gradient(p, nb, OP_UNIFORM(dom->re_g), OP_UNIFORM(dom->n0_g), fluid_only, p->p,
+	op_gradient(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g), fluid_only, p->p,
 		    dom->cfg.gradient != MPS_GRAD_CORRECTED, dom->cfg.gradient != MPS_GRAD_MINIMUM,
 		    w->grad_px, w->grad_py);
+	if (dom->geo.levels > 0)
+		sizes_mixed_gradient(dom, p, nb, w);
 }
 
 /* Step 10: correction of velocity and position. */
@@ -564,16 +627,19 @@ static void shift(const struct domain *dom, struct particles *p, const struct ne
 	const double A = cfg->shift_coefficient;
 	if (A <= 0.0)
 		return;
-	const double dx = dom->geo.dx, re = dom->re_g;
-	const double D = A * dx * cfg->u * w->dt, cap = cfg->shift_max_over_dx * dx;
+	const int sized = dom->geo.levels > 0;
+	const double dx = dom->geo.dx;
 	const double c = 2.0 / dom->n0_g;
 	const struct op_velocity field = {p->u, p->v, w->wall_u, w->wall_v, 0,
 					  cfg->y_boundary == MPS_Y_NOSLIP};
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		w->shift_dx[i] = w->shift_dy[i] = w->shift_du[i] = w->shift_dv[i] = 0.0;
-		if (p->type[i] != MPS_FLUID || p->out[i])
+		if (p->type[i] != MPS_FLUID || p->out[i] || (sized && w->mixed[i]))
 			continue;
+		/* at the particle's own spacing: its radius, step and cap (sized: l_i, else dx) */
+		const double l = sized ? p->l[i] : dx, re = sized ? dom->re_g * (l / dx) : dom->re_g;
+		const double D = A * l * cfg->u * w->dt, cap = cfg->shift_max_over_dx * l;
 		double cx = 0.0, cy = 0.0, uxx = 0.0, uxy = 0.0, vxx = 0.0, vxy = 0.0;
 		int skip = 0;
 		NEIGHBOURS_PAIRS(q, nb, p, i, re, 1)
@@ -600,6 +666,9 @@ static void shift(const struct domain *dom, struct particles *p, const struct ne
 		w->shift_du[i] = c * (uxx * sx + uxy * sy);
 		w->shift_dv[i] = c * (vxx * sx + vxy * sy);
 	}
+	if (sized) /* Step 9's arrays and the collisions' are free by now */
+		sizes_mixed_shift(dom, p, nb, w, w->grad_px, w->grad_py, w->collision_du,
+				  w->collision_dv);
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID || p->out[i])
@@ -644,14 +713,16 @@ static void after_step(const struct domain *dom, struct particles *p, const stru
 
 /* Step 13: diagnostics and the failure checks. step: the step being checked (1-based). */
 static enum mps_status check_and_measure(const struct domain *dom, const struct particles *p,
-					 const double *div, const struct boundary_events *ev,
+					 const double *div, const uint8_t *mixed,
+					 const struct boundary_events *ev,
 					 struct counters *ctr, long step, struct sim_diag *d,
 					 struct report *rep)
 {
 	const struct config *c = &dom->cfg;
 	const double umax_allowed = c->max_velocity_over_u * c->u;
 	size_t nf = 0, ng = 0, low = 0, ndc = 0;
-	double sdev = 0.0, mdev = 0.0, umax = 0.0, dmax = 0.0, su = 0.0, sp = 0.0;
+	double sdev = 0.0, mdev = 0.0, umax = 0.0, cmax = 0.0, dmax = 0.0, su = 0.0, sp = 0.0;
+	const int sized = dom->geo.levels > 0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_GHOST) {
 			ng++;
@@ -674,7 +745,8 @@ static enum mps_status check_and_measure(const struct domain *dom, const struct 
 					   "%.6g m/s > limits.max_velocity_over_u * U = %.6g m/s",
 					   step, (long long)p->id[i], speed, umax_allowed);
 		umax = fmax(umax, speed);
-		if (p->out[i])
+		cmax = fmax(cmax, speed / p->l[i]);
+		if (p->out[i] || (sized && mixed[i])) /* no lattice reference where sizes meet */
 			continue;
 		double ratio = p->n[i] / dom->n0_n;
 		if (ratio < c->min_density_ratio)
@@ -694,7 +766,7 @@ static enum mps_status check_and_measure(const struct domain *dom, const struct 
 	d->u_mean = ndc ? su / (double)ndc : 0.0;
 	d->p_mean = ndc ? sp / (double)ndc : 0.0;
 	d->div_max = dmax;
-	d->cfl = stepping_dt(&dom->steps, step) * umax / dom->geo.dx;
+	d->cfl = stepping_dt(&dom->steps, step) * (sized ? cmax : umax / dom->geo.dx);
 	long escape_limit = boundary_escape_limit(dom);
 	if (ctr->escapes_total > escape_limit) /* naming the last particle that entered a wall */
 		return report_fail(rep, MPS_ERR_NUMERICAL,
@@ -736,8 +808,11 @@ enum mps_status sim_step(struct sim *s, struct report *rep)
 	s->fail_step = step;
 	w->dt = stepping_dt(&dom->steps, step);
 
+	const int sized = dom->geo.levels > 0;
 	if ((rc = find_neighbours(dom, p, nb, ctr->step, w, rep)) != MPS_OK) /* Step 0 */
 		return rc;
+	if (sized)
+		sizes_prepare(dom, p, nb, w);
 	phase_time(&mark, &d->t_neighbours);
 	boundary_wall_velocities(dom, p, nb, w->wall_u, w->wall_v); /* Step 1 */
 	if (dom->cfg.ppe_ecs)
@@ -747,7 +822,9 @@ enum mps_status sim_step(struct sim *s, struct report *rep)
 	d->collisions = collide(dom, p, nb, w); /* Step 2 */
 	ctr->collisions_total += (long)d->collisions;
 	phase_time(&mark, &d->t_collision);
-	op_number_density(p, nb, OP_UNIFORM(dom->re_n), fluid_and_w1, p->n); /* Steps 3-4 */
+	op_number_density(p, nb, radius_of(dom->re_n, w->re_n_at), fluid_and_w1, p->n); /* 3-4 */
+	if (sized)
+		sizes_mixed_density(dom, p, nb, w, fluid_and_w1);
 	source_divergence(dom, p, nb, fluid_and_w1, w, w->div);
 	phase_time(&mark, &d->t_density);
 	rc = solve_pressure(dom, p, nb, s->ppe, step, ctr->piston_front, w, d, rep); /* 5-7 */
@@ -762,8 +839,19 @@ enum mps_status sim_step(struct sim *s, struct report *rep)
 	if ((rc = boundary_update(dom, p, nb, U, ctr, &s->events, rep)) != MPS_OK) /* Step 12 */
 		return rc;
 	d->escapes = s->events.escapes, d->refills = s->events.refills;
+	if (sized) { /* refinement and coarsening at the zone edges */
+		struct refine_counts rf;
+		rc = refine_update(&dom->geo, dom->cfg.centre_x, dom->cfg.centre_y, nb, p,
+				   &ctr->next_id, w->mixed, &rf); /* the checks pass over them */
+		if (rc == MPS_ERR_CAPACITY)
+			return report_fail(rep, rc, "step %ld: no free slot for a split particle's "
+					   "children (capacity %zu particles)", step, p->capacity);
+		if (rc != MPS_OK)
+			return report_fail(rep, rc, "step %ld: out of memory for the refinement", step);
+		d->splits = rf.splits, d->merges = rf.merges;
+	}
 	ctr->step = step;
 	after_step(dom, p, nb, w, step, &s->force);
 	phase_time(&mark, &d->t_boundary);
-	return check_and_measure(dom, p, w->div, &s->events, ctr, step, d, rep); /* Step 13 */
+	return check_and_measure(dom, p, w->div, w->mixed, &s->events, ctr, step, d, rep); /* 13 */
 }

@@ -38,6 +38,7 @@ struct sim_diag {
 	double ppe_residual;
 	int ppe_converged;
 	size_t collisions, escapes, refills;
+	size_t splits, merges;          /* refinement at the zone edges (refine.h) */
 	double t_neighbours, t_predict, t_collision, t_density, t_assemble, t_solve,
 		t_correct, t_boundary; /* wall s */
 };
@@ -62,6 +63,13 @@ struct workspace {
 	uint32_t *perm;              /* the cell-order permutation (reorder steps) */
 	void *permute_buf;           /* 8 bytes per particle, for particles_permute */
 	double dt;                   /* s: the step being made (dom.steps) */
+	/* particles of several sizes only (resolution.levels > 0, sim_sizes.h; else NULL) */
+	uint8_t *mixed;              /* 1: a partner of another size within reach */
+	double *re_at, *vol_at;      /* m, -: the PPE's radius (re_l l_i/dx) and volume per particle */
+	double *re_n_at, *re_g_at;   /* m: the density's and gradient's radius per particle */
+	double *reach;               /* m: each neighbour list's reach (sizes_reach) */
+	double *row_factor;          /* the PPE row's scale R_i */
+	double *rhs, *lap;           /* the corrected source; the least-squares Laplacian */
 };
 
 struct sim {

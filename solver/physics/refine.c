@@ -1,0 +1,157 @@
+/* refine.c - refinement and coarsening at the zone edges (see refine.h). */
+#include "physics/refine.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include "physics/multires.h"
+
+/* The offset of level k's lattice, from the coarsest's: o_{k+1} = 2 o_k - 1/2. */
+static double level_offset(const struct geometry *g, int k)
+{
+	double o = g->offset;
+	for (int m = 0; m < k; m++)
+		o = 2.0 * o - 0.5;
+	return o;
+}
+
+static int inside(const double z[4], double x, double y, double margin)
+{
+	return x > z[0] - margin && x < z[1] + margin && y > z[2] - margin && y < z[3] + margin;
+}
+
+/* A merge candidate: its slot, its cell's key, its squared distance to the cell's centre. */
+struct candidate {
+	size_t slot;
+	int64_t key;
+	double d2;
+};
+
+static int by_cell(const void *a, const void *b)
+{
+	const struct candidate *p = a, *q = b;
+	if (p->key != q->key)
+		return p->key < q->key ? -1 : 1;
+	if (p->d2 != q->d2)
+		return p->d2 < q->d2 ? -1 : 1;
+	return p->slot < q->slot ? -1 : p->slot > q->slot;
+}
+
+/* The cell index of coordinate v on a lattice of spacing h and offset o about ctr, wrapped
+ * to n cells where n > 0 (a periodic direction). */
+static int64_t cell_index(double v, double ctr, double h, double o, int64_t n)
+{
+	int64_t c = (int64_t)floor((v - ctr) / h - o + 0.5);
+	if (n > 0) {
+		c %= n;
+		if (c < 0)
+			c += n;
+	}
+	return c;
+}
+
+static enum mps_status split_all(const struct geometry *g, struct particles *p, int64_t *next_id,
+				 uint8_t *touched, size_t *splits)
+{
+	const size_t n = p->count;
+	size_t ghost = 0; /* the next ghost slot to look at */
+	for (size_t i = 0; i < n; i++) {
+		if (p->type[i] != MPS_FLUID)
+			continue;
+		const int k = refine_level(p->l[i], g->dx);
+		if (k >= g->levels || !inside(g->zone[k], p->x[i], p->y[i], 0.0))
+			continue;
+		size_t slots[3];
+		for (int c = 0; c < 3; c++) {
+			while (ghost < p->count && p->type[ghost] != MPS_GHOST)
+				ghost++;
+			if (ghost == p->count)
+				return MPS_ERR_CAPACITY;
+			slots[c] = ghost++;
+		}
+		size_t kids[4];
+		if (mr_split(p, i, slots, next_id, kids) != MPS_OK) /* slots given: cannot fail */
+			return MPS_ERR_CAPACITY;
+		if (touched)
+			for (int c = 0; c < 4; c++)
+				touched[kids[c]] = 1;
+		(*splits)++;
+	}
+	return MPS_OK;
+}
+
+static enum mps_status merge_level(const struct geometry *g, double cx, double cy,
+				   const struct neighbours *nb, int k, struct particles *p,
+				   struct candidate *cand, int64_t *next_id, uint8_t *touched,
+				   size_t *merges)
+{
+	const struct box *box = &nb->box;
+	const double h = g->dx / (double)(1 << k), o = level_offset(g, k);
+	const int64_t nx = box->periodic_x ? (int64_t)llround(box->lx / h) : 0;
+	const int64_t ny = box->periodic_y ? (int64_t)llround(box->ly / h) : 0;
+	const int64_t stride = (nx > 0 ? nx : (int64_t)llround(box->lx / h) + 4) + 8;
+	size_t m = 0;
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID || refine_level(p->l[i], g->dx) != k + 1 ||
+		    inside(g->zone[k], p->x[i], p->y[i], 0.5 * h))
+			continue;
+		int64_t a = cell_index(p->x[i], cx, h, o, nx), b = cell_index(p->y[i], cy, h, o, ny);
+		double ox, oy; /* the separation from the cell's centre (minimum image) */
+		neighbours_separation(nb, p->x[i] - (cx + ((double)a + o) * h),
+				      p->y[i] - (cy + ((double)b + o) * h), &ox, &oy);
+		cand[m++] = (struct candidate){i, b * stride + a, ox * ox + oy * oy};
+	}
+	qsort(cand, m, sizeof *cand, by_cell);
+	for (size_t s = 0; s < m;) {
+		size_t e = s;
+		while (e < m && cand[e].key == cand[s].key)
+			e++;
+		if (e - s >= 4) {
+			size_t idx[4];
+			int near = 1;
+			for (int c = 0; c < 4; c++) {
+				idx[c] = cand[s + (size_t)c].slot;
+				near &= cand[s + (size_t)c].d2 <= h * h;
+			}
+			if (near) {
+				/* the minimum image about the first, so a block across a period merges
+				 * where it lies */
+				for (int c = 1; c < 4; c++) {
+					double ox, oy;
+					neighbours_separation(nb, p->x[idx[c]] - p->x[idx[0]],
+							      p->y[idx[c]] - p->y[idx[0]], &ox, &oy);
+					p->x[idx[c]] = p->x[idx[0]] + ox, p->y[idx[c]] = p->y[idx[0]] + oy;
+				}
+				mr_merge(p, idx, 4, next_id);
+				if (touched)
+					touched[idx[0]] = 1;
+				if (box->periodic_x)
+					p->x[idx[0]] -= box->lx * floor((p->x[idx[0]] - box->x0) / box->lx);
+				if (box->periodic_y)
+					p->y[idx[0]] -= box->ly * floor((p->y[idx[0]] - box->y0) / box->ly);
+				(*merges)++;
+			}
+		}
+		s = e;
+	}
+	return MPS_OK;
+}
+
+enum mps_status refine_update(const struct geometry *g, double centre_x, double centre_y,
+			      const struct neighbours *nb, struct particles *p, int64_t *next_id,
+			      uint8_t *touched, struct refine_counts *counts)
+{
+	counts->splits = counts->merges = 0;
+	if (g->levels == 0)
+		return MPS_OK;
+	enum mps_status rc = split_all(g, p, next_id, touched, &counts->splits);
+	if (rc != MPS_OK)
+		return rc;
+	struct candidate *cand = malloc((p->count + 1) * sizeof *cand);
+	if (!cand)
+		return MPS_ERR_SYSTEM;
+	for (int k = g->levels - 1; k >= 0 && rc == MPS_OK; k--)
+		rc = merge_level(g, centre_x, centre_y, nb, k, p, cand, next_id, touched,
+				 &counts->merges);
+	free(cand);
+	return rc;
+}

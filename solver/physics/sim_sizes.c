@@ -1,0 +1,281 @@
+/* sim_sizes.c - the multi-size forms of sim_step's steps (see sim_sizes.h). */
+#include "physics/sim_sizes.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "physics/kernel.h"
+#include "physics/multires.h"
+#include "physics/operators.h"
+#include "physics/refine.h"
+
+/* The sizes for the operators of radius re (m, at the coarsest spacing dx). */
+static struct mr_sizes sizes_of(const struct domain *dom, const struct particles *p, double re)
+{
+	return (struct mr_sizes){p->l, re / dom->geo.dx, dom->geo.dx, NULL};
+}
+
+/* The same at the mixed rows only. */
+static struct mr_sizes mixed_of(const struct domain *dom, const struct particles *p,
+				const struct workspace *w, double re)
+{
+	return (struct mr_sizes){p->l, re / dom->geo.dx, dom->geo.dx, w->mixed};
+}
+
+static const struct op_sel fluid_over_active = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE};
+
+void sizes_reach(const struct domain *dom, const struct particles *p, double *reach)
+{
+	const struct geometry *g = &dom->geo;
+	const double kmax = dom->re_max / g->dx;
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		const double l = p->l[i];
+		const int k = refine_level(l, g->dx);
+		double partner = l; /* the largest spacing i can meet within its reach */
+		if (k > 0) {
+			const double *z = g->zone[k - 1];
+			const double x = p->x[i], y = p->y[i];
+			const double inside = fmin(fmin(x - z[0], z[1] - x), fmin(y - z[2], z[3] - y));
+			if (inside < 1.5 * kmax * l + 2.0 * l) /* the coarser level within reach */
+				partner = 2.0 * l;
+		}
+		reach[i] = p->type[i] == MPS_GHOST ? 0.0 : kmax * 0.5 * (l + partner) + 0.5 * l;
+	}
+}
+
+void sizes_prepare(const struct domain *dom, const struct particles *p,
+		   const struct neighbours *nb, struct workspace *w)
+{
+	const double dx = dom->geo.dx, kmax = dom->re_max / dx;
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		w->mixed[i] = 0;
+		const double a = p->l[i] / dx;
+		w->re_at[i] = dom->re_l * a;
+		w->re_n_at[i] = dom->re_n * a, w->re_g_at[i] = dom->re_g * a;
+		w->vol_at[i] = a * a;
+		if (p->type[i] == MPS_GHOST)
+			continue;
+		/* another size within the largest pair radius and half i's spacing (the list's
+		 * reach, sizes_reach) */
+		NEIGHBOURS_PAIRS(q, nb, p, i, nb->cutoff, p->l[q.j] != p->l[i])
+		{
+			const double r = kmax * 0.5 * (p->l[i] + p->l[q.j]) + 0.5 * p->l[i];
+			if (q.r2 < r * r) {
+				w->mixed[i] = 1;
+				break;
+			}
+		}
+	}
+}
+
+void sizes_mixed_viscosity(const struct domain *dom, const struct particles *p,
+			   const struct neighbours *nb, struct workspace *w)
+{
+	const struct config *cfg = &dom->cfg;
+	const double dt = w->dt, gx = cfg->body_force_x;
+	const struct mr_sizes sl = mixed_of(dom, p, w, dom->re_l);
+	double *lap_u = w->grad_px, *lap_v = w->grad_py; /* free until Step 9 */
+	mr_laplacian(p, nb, &sl, fluid_over_active, p->u, lap_u);
+	mr_laplacian(p, nb, &sl, fluid_over_active, p->v, lap_v);
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID || !w->mixed[i] || p->out[i])
+			continue;
+		w->u_star[i] = p->u[i] + dt * (cfg->nu * lap_u[i] + gx);
+		w->v_star[i] = p->v[i] + dt * (cfg->nu * lap_v[i]);
+	}
+}
+
+void sizes_mixed_density(const struct domain *dom, struct particles *p,
+			 const struct neighbours *nb, const struct workspace *w, struct op_sel at)
+{
+	const struct mr_sizes sn = mixed_of(dom, p, w, dom->re_n);
+	mr_number_density(p, nb, &sn, at, p->n);
+}
+
+void sizes_mixed_divergence(const struct domain *dom, const struct particles *p,
+			    const struct neighbours *nb, const struct workspace *w, struct op_sel at,
+			    const double *u, const double *v, double *div)
+{
+	const struct mr_sizes sg = mixed_of(dom, p, w, dom->re_g);
+	mr_divergence(p, nb, &sg, at, u, v, div);
+}
+
+/* The PPE's pair weight a_ij of ppe.h for particles of several sizes. */
+static inline double matrix_weight(const struct domain *dom, const struct workspace *w, size_t i,
+				   const struct pair *q)
+{
+	return dom->coef_lap * w->vol_at[i] * w->vol_at[q->j] * kernel_w(sqrt(q->r2), q->rp) *
+	       (w->re_at[i] * w->re_at[q->j] / (q->rp * q->rp));
+}
+
+/* The defect of ppe.h at the mixed rows, D x = (A - K) x, A the symmetric matrix's row (its
+ * diagonal with solver.eps_rel's factor, as assembled), K the consistent operator, -R_i
+ * times the least-squares Laplacian; 0 at every other slot. Both are linear with the
+ * positions fixed, so each mixed row's stencil is built once a step:
+ *     (D x)_i = sum_j d_ij (x_j - x_i) + eps sum_j a_ij x_i,  d_ij = R_i c_ij - a_ij,
+ * c_ij the least-squares weights (multires.h), in fixed blocks of the lists' slots. */
+struct defect_ctx {
+	const struct particles *p;
+	const size_t *rows;   /* the mixed unknown rows' slots */
+	size_t m, slots;      /* rows, entries a block */
+	const uint32_t *cnt;  /* entries of each row's block */
+	const uint32_t *col;  /* m * slots: the partners */
+	const double *val;    /* m * slots: d_ij */
+	const double *diag;   /* m: eps sum_j a_ij */
+};
+
+static void defect(void *ctx, const double *x, double *out)
+{
+	const struct defect_ctx *c = ctx;
+	memset(out, 0, c->p->count * sizeof *out);
+#pragma omp parallel for schedule(static)
+	for (size_t k = 0; k < c->m; k++) {
+		const size_t i = c->rows[k];
+		const uint32_t *col = c->col + k * c->slots;
+		const double *val = c->val + k * c->slots;
+		double d = c->diag[k] * x[i];
+		for (uint32_t t = 0; t < c->cnt[k]; t++)
+			d += val[t] * (x[col[t]] - x[i]);
+		out[i] = d;
+	}
+}
+
+/* The stencils of the mixed rows (ctx's arrays allocated here; defect_free). */
+static enum mps_status defect_build(const struct domain *dom, const struct particles *p,
+				    const struct neighbours *nb, const struct workspace *w,
+				    struct defect_ctx *c)
+{
+	const struct mr_sizes sl = sizes_of(dom, p, dom->re_l);
+	const double eps = dom->cfg.eps_rel > 0.0 ? dom->cfg.eps_rel : 0.0;
+	size_t m = 0, *rows = malloc((p->count + 1) * sizeof *rows);
+	if (!rows)
+		return MPS_ERR_SYSTEM;
+	for (size_t i = 0; i < p->count; i++)
+		if (w->role[i] == PPE_UNKNOWN && w->mixed[i])
+			rows[m++] = i;
+	const size_t slots = nb->max_per;
+	uint32_t *cnt = malloc((m + 1) * sizeof *cnt), *col = malloc((m * slots + 1) * sizeof *col);
+	double *val = malloc((m * slots + 1) * sizeof *val), *diag = malloc((m + 1) * sizeof *diag);
+	*c = (struct defect_ctx){p, rows, m, slots, cnt, col, val, diag};
+	if (!cnt || !col || !val || !diag)
+		return MPS_ERR_SYSTEM;
+#pragma omp parallel for schedule(static)
+	for (size_t k = 0; k < m; k++) {
+		const size_t i = rows[k];
+		uint32_t *cj = col + k * slots;
+		double *dv = val + k * slots, sa = 0.0;
+		const size_t n = mr_laplacian_stencil(p, nb, &sl, MPS_MASK_ACTIVE, i, cj, dv, slots);
+		cnt[k] = (uint32_t)n; /* n <= the list's length <= slots */
+		uint32_t t = 0;
+		MR_PAIRS(q, nb, p, i, &sl, MPS_MASK(p->type[q.j]) & MPS_MASK_ACTIVE)
+		{
+			double a = w->role[q.j] != PPE_NONE ? matrix_weight(dom, w, i, &q) : 0.0;
+			dv[t] = w->row_factor[i] * dv[t] - a;
+			sa += a, t++;
+		}
+		diag[k] = eps * sa;
+	}
+	return MPS_OK;
+}
+
+static void defect_free(struct defect_ctx *c)
+{
+	free((void *)c->rows), free((void *)c->cnt), free((void *)c->col), free((void *)c->val);
+	free((void *)c->diag);
+}
+
+enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
+			       const struct neighbours *nb, struct ppe *ppe, struct workspace *w,
+			       struct ppe_stats *st, struct report *rep)
+{
+	const struct config *cfg = &dom->cfg;
+	const double rho = cfg->rho, dt = w->dt, gm = cfg->gamma_mix, n0 = dom->n0_n;
+	const struct mr_sizes sl = sizes_of(dom, p, dom->re_l);
+	/* the source, times each row's factor R_i: vol_i^3 in one-size rows (the uniform row's
+	 * scale at that spacing), the local second moment sum_j a_ij r^2 / 2d where sizes meet */
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		w->source[i] = 0.0;
+		if (w->role[i] != PPE_UNKNOWN)
+			continue;
+		double r = w->vol_at[i] * w->vol_at[i] * w->vol_at[i];
+		if (w->mixed[i]) {
+			double m2 = 0.0;
+			MR_PAIRS(q, nb, p, i, &sl, w->role[q.j] != PPE_NONE)
+				m2 += matrix_weight(dom, w, i, &q) * q.r2;
+			r = m2 / 4.0;
+		}
+		w->row_factor[i] = r;
+		int with_div = p->type[i] == MPS_FLUID || cfg->wall_divergence;
+		double div = with_div ? w->div[i] : 0.0, g = w->mixed[i] ? 0.0 : gm;
+		w->source[i] = r * (-(1.0 - g) * rho / dt * div + g * rho / (dt * dt) * (p->n[i] - n0) / n0);
+	}
+	const struct ppe_matrix m = {MPS_LAP_STANDARD, dom->re_l, dom->coef_lap, 0, 0, 0,
+				     w->re_at, w->vol_at};
+	struct report why = report_to(NULL);
+	enum mps_status rc = ppe_solve(ppe, p, nb, &m, w->role, w->source, cfg->p_out, cfg->eps_rel,
+				       p->p, st, &why);
+	if (rc != MPS_OK)
+		return report_fail(rep, rc, "%s", why.last);
+	/* the consistent system from the symmetric solution (the grad arrays are free until
+	 * Step 9: the defect's scratch) */
+	struct defect_ctx ctx;
+	if (defect_build(dom, p, nb, w, &ctx) != MPS_OK) {
+		defect_free(&ctx);
+		return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the consistent "
+				   "pressure's stencils");
+	}
+	const struct ppe_defect df = {defect, &ctx, w->grad_px, w->grad_py};
+	struct ppe_stats cs;
+	rc = ppe_correct(ppe, p, w->role, cfg->p_out, &df, cfg->ppe_corrections,
+			 cfg->ppe_correction_tol, p->p, &cs, &why);
+	defect_free(&ctx);
+	if (rc != MPS_OK)
+		return report_fail(rep, rc, "%s", why.last);
+	st->iterations += cs.inner_iterations, st->solve_s += cs.solve_s;
+	st->residual = cs.residual, st->converged = st->converged && cs.converged;
+	return MPS_OK;
+}
+
+void sizes_mixed_gradient(const struct domain *dom, const struct particles *p,
+			  const struct neighbours *nb, struct workspace *w)
+{
+	const struct mr_sizes sg = mixed_of(dom, p, w, dom->re_g);
+	mr_gradient(p, nb, &sg, fluid_over_active, p->p, w->grad_px, w->grad_py);
+}
+
+void sizes_mixed_shift(const struct domain *dom, struct particles *p,
+		       const struct neighbours *nb, struct workspace *w, double *ux, double *uy,
+		       double *vx, double *vy)
+{
+	const struct config *cfg = &dom->cfg;
+	const double A = cfg->shift_coefficient, c = 2.0 / dom->n0_g;
+	const struct mr_sizes sg = mixed_of(dom, p, w, dom->re_g);
+	/* the velocity gradient, exact for linear fields across sizes */
+	mr_gradient(p, nb, &sg, fluid_over_active, p->u, ux, uy);
+	mr_gradient(p, nb, &sg, fluid_over_active, p->v, vx, vy);
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID || p->out[i] || !w->mixed[i])
+			continue;
+		double cx = 0.0, cy = 0.0;
+		MR_PAIRS(q, nb, p, i, &sg, 1)
+		{
+			if (q.r2 <= 0.0)
+				continue;
+			double wt = mr_pair_weight(&sg, i, q.j, q.r2, q.rp) / q.r2;
+			cx += wt * q.dx, cy += wt * q.dy;
+		}
+		const double D = A * p->l[i] * cfg->u * w->dt, cap = cfg->shift_max_over_dx * p->l[i];
+		double sx = -D * c * cx, sy = -D * c * cy, mag = sqrt(sx * sx + sy * sy);
+		if (mag > cap)
+			sx *= cap / mag, sy *= cap / mag;
+		w->shift_dx[i] = sx, w->shift_dy[i] = sy;
+		w->shift_du[i] = ux[i] * sx + uy[i] * sy;
+		w->shift_dv[i] = vx[i] * sx + vy[i] * sy;
+	}
+}
