@@ -101,6 +101,7 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 	c.d_over_dx = ck.d_over_dx, c.dt = ck.dt;
 	c.re_n_over_dx = ck.re_n_over_dx, c.re_g_over_dx = ck.re_g_over_dx;
 	c.re_l_over_dx = ck.re_l_over_dx, c.wall_layers = ck.wall_layers;
+	c.resolution_levels = 0; /* a uniform run's state, into this run's zones if it has them */
 	struct sim *src = NULL;
 	if ((rc = sim_create(&c, &src, r)) != MPS_OK)
 		return report_fail(r, rc, "%s: cannot set up the case at the checkpoint's D/dx = %g, "
@@ -110,8 +111,9 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 	rc = checkpoint_read(path, src, &snaps, &n_snap, NULL, 0, r);
 	free(snaps);
 	if (rc != MPS_OK)
-		report_fail(r, rc, "%s: --init-from takes a checkpoint of the same domain, body "
-			    "and boundaries; D/dx, dt, radii and wall layers may differ", path);
+		report_fail(r, rc, "%s: --init-from takes a uniform run's checkpoint of the same "
+			    "domain, body and boundaries; D/dx, dt, radii, wall layers and this "
+			    "run's zones may differ", path);
 	size_t worst = 0;
 	if (rc == MPS_OK && (rc = neighbours_build(src->nb, src->p, &worst)) != MPS_OK)
 		report_fail(r, rc, "%s: too many neighbours round particle %lld of the checkpoint",

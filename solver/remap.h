@@ -4,7 +4,8 @@
  * periodic state does not depend on how it was reached, so a fine run may start from a
  * coarse run's checkpoint: the fine lattice of the case (sim_create, as from rest), at the
  * step nearest the checkpoint's time, with u, v and P interpolated from the checkpoint's
- * fluid particles. The first pressure solve projects what the interpolation
+ * fluid particles (the run's own layout: with refined zones, its particles of every
+ * level; the checkpoint is a uniform run's). The first pressure solve projects what the interpolation
  * left divergent; the adjustment that follows is a transient like any other, which the
  * averaging rule discards (docs/statistics.md).
  *

@@ -308,6 +308,16 @@ remap)
 	t1r=$(row "$work/radii/diagnostics.csv" 2 2) u1r=$(row "$work/radii/diagnostics.csv" 2 11)
 	expect "awk 'BEGIN{u = $u60 + ($u61 - $u60) * ($t1r - $t60) / ($t61 - $t60); print \"   coarse \" u \", re_l 2.1 \" $u1r; exit !(u > 0 && ($u1r - u)^2 < (0.005 * u)^2)}'" \
 		"mean u of its first step as the coarse run's at that time, within 0.5 %"
+	# a run with a refined zone (D/dx 20 in [0.5, 3] x [-1.5, 1.5] D) from the uniform
+	# checkpoint: its particles of both sizes take the coarse run's flow (within the same 0.5 %)
+	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --set resolution.levels=1 \
+		--set resolution.zone1_x0_over_d=0.5 --set resolution.zone1_x1_over_d=3 \
+		--set resolution.zone1_y0_over_d=-1.5 --set resolution.zone1_y1_over_d=1.5 --steps 2 \
+		--init-from "$work/coarse/checkpoint.bin" --out "$work/zoned" 2>"$work/zoned.err"
+	expect "[ $? -eq 0 ]" "a run with a refined zone from the uniform checkpoint exits 0"
+	t1z=$(row "$work/zoned/diagnostics.csv" 2 2) u1z=$(row "$work/zoned/diagnostics.csv" 2 11)
+	expect "awk 'BEGIN{u = $u60 + ($u61 - $u60) * ($t1z - $t60) / ($t61 - $t60); print \"   coarse \" u \", zoned \" $u1z; exit !(u > 0 && ($u1z - u)^2 < (0.005 * u)^2)}'" \
+		"mean u of the zoned run's first step as the coarse run's at that time, within 0.5 %"
 	"$bin" run "$case_file" --set geometry.length=1.0 "${common[@]}" --steps 1 \
 		--init-from "$work/coarse/checkpoint.bin" --restart "$work/coarse/checkpoint.bin" \
 		--out "$work/both" 2>/dev/null
