@@ -107,9 +107,10 @@ static void poiseuille(void)
  * |y| < 0.69 D from the channel's centre (0.3 of the wall-to-wall width from each wall), the
  * flow carrying particles through it (splits and merges). The 2 % asked is not met: the
  * whole profile stands 5 % of u_max above the parabola, walls included (measured 7.6 %;
- * uniform at the same step 0.32 %): likely the mixed rows' consistent operators, which need
- * not conserve momentum, a net force that a periodic mean flow accumulates (docs/method.md
- * 10.7). A regression bound, not the acceptance: fail above 10 %. */
+ * uniform at the same step 0.32 %): the viscous forces across the size change do not
+ * conserve momentum, their interior pairs summing to 30 % of the body force at the steady
+ * state (docs/method.md 10.7), which the periodic mean flow accumulates. A regression
+ * bound, not the acceptance: fail above 10 %. */
 static void poiseuille_zone(void)
 {
 	const char *zone[] = {"resolution.levels=1", "resolution.transition_over_dx=3.1",
