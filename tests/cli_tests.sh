@@ -157,6 +157,13 @@ shedding|steady)
 		"time-mean centreline and surface written"
 	/usr/bin/python3 "$src/tests/check_wake.py" $name "$out"
 	expect "[ $? -eq 0 ]" "check_wake.py $name"
+	# the particles over the averaging window: the fluid's mean within the counts the run
+	# had, the walls' share the layout's W1 and WD (check)
+	walls=$("$bin" check "$out/config.ini" | sed -n 's/^;   fluid [0-9]*, wall W1 \([0-9]*\), dummy WD \([0-9]*\),.*/\1 \2/p' | awk '{print $1 + $2}')
+	range=$(awk -F, 'NR > 1 {if (min == "" || $3 < min) min = $3; if ($3 > max) max = $3} END {print min, max}' "$out/diagnostics.csv")
+	nf=$(json_val "$out/summary.json" n_fluid_mean) np=$(json_val "$out/summary.json" n_particles)
+	expect "echo $range $nf $np $walls | awk '{exit !(\$3 >= \$1 && \$3 <= \$2 && (\$4 - \$3 - \$5)^2 < 1e-6)}'" \
+		"n_fluid_mean $nf within the run's fluid counts ($range), n_particles $np = it + $walls walls"
 	;;
 channel)
 	out=$work/channel

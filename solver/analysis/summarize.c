@@ -12,6 +12,7 @@
 #include "analysis/stats.h"
 #include "io/summary.h"
 #include "analysis/wake.h"
+#include "physics/domain.h"
 
 static const char *const stats_keys[] = {
 	"regime", "stats_flags", "stats_note", "avg_start_over_d_u", "avg_end_over_d_u",
@@ -21,7 +22,49 @@ static const char *const stats_keys[] = {
 	"transient_mser_over_d_u", "stationary_start_over_d_u", "cd_slope_per_d_u",
 	"cl_rms_last_10_d_u", "cl_rms_last_10_d_u_filtered", "recirculation_length_over_d",
 	"cp_mean_face_a", "cp_mean_face_b",
-	"cp_mean_face_c", "cp_mean_face_d", "cp_reference_pa", NULL};
+	"cp_mean_face_c", "cp_mean_face_d", "cp_reference_pa", "n_fluid_mean", "n_particles",
+	NULL};
+
+/* The mean of diagnostics.csv's n_fluid over the rows with t0 <= time_s <= t1 (s): refined
+ * zones make the count move with the splits and merges. MPS_ERR_INPUT when the file, its
+ * columns or such rows are missing. */
+static enum mps_status mean_fluid(const char *dir, double t0, double t1, double *mean)
+{
+	char path[4096], line[4096];
+	snprintf(path, sizeof path, "%s/diagnostics.csv", dir);
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return MPS_ERR_INPUT;
+	int ct = -1, cn = -1;
+	if (fgets(line, sizeof line, f)) {
+		int k = 0;
+		for (char *tok = strtok(line, ",\n"); tok; tok = strtok(NULL, ",\n"), k++) {
+			if (!strcmp(tok, "time_s"))
+				ct = k;
+			else if (!strcmp(tok, "n_fluid"))
+				cn = k;
+		}
+	}
+	double sum = 0.0;
+	long rows = 0;
+	while (ct >= 0 && cn >= 0 && fgets(line, sizeof line, f)) {
+		double t = NAN, n = NAN;
+		int k = 0;
+		for (char *tok = strtok(line, ",\n"); tok; tok = strtok(NULL, ",\n"), k++) {
+			if (k == ct)
+				t = strtod(tok, NULL);
+			else if (k == cn)
+				n = strtod(tok, NULL);
+		}
+		if (t >= t0 && t <= t1 && isfinite(n))
+			sum += n, rows++;
+	}
+	fclose(f);
+	if (rows == 0)
+		return MPS_ERR_INPUT;
+	*mean = sum / (double)rows;
+	return MPS_OK;
+}
 
 static enum mps_status write_spectrum(const char *dir, const struct stats_spectrum *sp,
 				      struct report *r)
@@ -104,6 +147,19 @@ enum mps_status summarize_run(const char *dir, FILE *out, struct report *rep)
 	summary_num(&j, "cd_slope_per_d_u", st.cd_slope_per_d_u);
 	summary_num(&j, "cl_rms_last_10_d_u", st.cl_rms_last_10_d_u);
 	summary_num(&j, "cl_rms_last_10_d_u_filtered", st.cl_rms_last_10_d_u_filtered);
+	/* the particles over the averaging window: the fluid's mean (diagnostics.csv) and the
+	 * walls' fixed count (the case's layout) */
+	double nf = 0.0;
+	const double du = c.d / c.u;
+	struct domain dom;
+	struct report quiet = report_to(NULL);
+	if (isfinite(st.avg_start_over_d_u) &&
+	    mean_fluid(dir, st.avg_start_over_d_u * du, st.avg_end_over_d_u * du, &nf) == MPS_OK &&
+	    domain_init(&dom, &c, &quiet) == MPS_OK) {
+		summary_num(&j, "n_fluid_mean", nf);
+		summary_num(&j, "n_particles", nf + (double)(dom.geo.n_wall1 + dom.geo.n_dummy));
+		domain_free(&dom);
+	}
 	struct wake_stats w;
 	if (c.body != MPS_BODY_NONE &&
 	    wake_read(dir, (c.means_x_min - c.centre_x) / c.d, 0.5 * c.rho * c.u * c.u, &w, rep) ==
