@@ -253,6 +253,19 @@ void sim_memory_estimate(const struct domain *dom, int threads, struct sim_memor
 	 * are packed) is ever touched */
 	m->ppe = cap * (double)MEM_PPE_VECTORS + nnz * (sizeof(uint32_t) + sizeof(double)) +
 		 t * (slots + 1) * (sizeof(uint32_t) + sizeof(double));
+	if (g->levels > 0) { /* ppe_correct's 2 m + 3 vectors of the unknowns (m = ppe_max_iter)
+			      * and the mixed rows' stencils: a band of 3 coarser spacings each side
+			      * of every zone edge at the finer density, a list's slots each */
+		m->ppe += rows * (2.0 * dom->cfg.ppe_corrections + 3.0) * sizeof(double);
+		double band = 0.0;
+		for (int k = 0; k < g->levels; k++) {
+			const double lc = dx / (double)(1 << k), lf = 0.5 * lc;
+			const double perimeter = 2.0 * ((g->zone[k][1] - g->zone[k][0]) +
+							(g->zone[k][3] - g->zone[k][2]));
+			band += perimeter * 6.0 * lc / (lf * lf);
+		}
+		m->ppe += band * slots * (sizeof(uint32_t) + sizeof(double));
+	}
 	if (dom->cfg.ppe_laplacian == MPS_LAP_PROJECTION) /* -D G / G^T G and its transpose */
 		m->ppe += cap * (2.0 * (slots + 1) * (sizeof(uint32_t) + sizeof(double)) +
 				 3 * sizeof(double) + 2 * sizeof(uint32_t));
