@@ -507,13 +507,13 @@ resolution)
 	}
 	refused "a transition narrower than the kernel" "transition_over_dx = 2 (--set:2).*allowed: transition_over_dx >= re_l_over_dx" \
 		--set resolution.levels=1 --set resolution.transition_over_dx=2
-	refused "zone 1 into the outlet band" "zone1_x1_over_d = 30 (--set:2).*outlet band (allowed: zone1_x1_over_d <= " \
+	refused "zone 1 into the outlet band" "zone1_x1_over_d = 30 (--set:2).*outlet band .*(allowed: zone1_x1_over_d <= " \
 		--set resolution.levels=1 --set resolution.zone1_x1_over_d=30
-	refused "zone 1 into a wall" "zone1_y1_over_d = 6 (--set:2).*upper wall (allowed: zone1_y1_over_d <= " \
+	refused "zone 1 into a wall" "zone1_y1_over_d = 6 (--set:2).*upper wall .*(allowed: zone1_y1_over_d <= " \
 		--set resolution.levels=1 --set resolution.zone1_y1_over_d=6
-	refused "zone 2 outside zone 1" "zone2_x1_over_d = 12 (--set:2).*zone 1's x1 edge (allowed: zone2_x1_over_d <= " \
+	refused "zone 2 outside zone 1" "zone2_x1_over_d = 12 (--set:2).*zone 1's x1 edge .*(allowed: zone2_x1_over_d <= " \
 		--set resolution.levels=2 --set resolution.zone2_x1_over_d=12
-	refused "the body outside the finest zone" "zone2_x0_over_d = -0.6 (--set:2).*body's wall layers (allowed: zone2_x0_over_d <= " \
+	refused "the body outside the finest zone" "zone2_x0_over_d = -0.6 (--set:2).*body's wall layers .*(allowed: zone2_x0_over_d <= " \
 		--set resolution.levels=2 --set resolution.zone2_x0_over_d=-0.6
 	refused "a box the wrong way round" "zone1_y0_over_d = 4 (--set:2) is not below resolution.zone1_y1_over_d = 3" \
 		--set resolution.levels=1 --set resolution.zone1_y0_over_d=4

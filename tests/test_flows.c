@@ -103,23 +103,18 @@ static void poiseuille(void)
 	CHECK(worst < 0.02, "poiseuille profile error %.3g %% of u_max", 100.0 * worst);
 }
 
-/* The same through a refined island (docs/method.md 10.7): D/dx = 20 in |x| < 0.49 D,
- * |y| < 0.69 D from the channel's centre (0.3 of the wall-to-wall width from each wall), the
- * flow carrying particles through it (splits and merges). The 2 % asked is not met: the
- * whole profile stands 5 % of u_max above the parabola, walls included (measured 7.6 %;
- * uniform at the same step 0.32 %): the viscous forces across the size change do not
- * conserve momentum, their interior pairs summing to 30 % of the body force at the steady
- * state (docs/method.md 10.7), which the periodic mean flow accumulates. A regression
- * bound, not the acceptance: fail above 10 %. */
+/* The same through a refined island (docs/method.md 10.7): D/dx = 20 in |x| < 0.35 D,
+ * |y| < 0.5 D from the channel's centre (snapped: 4.5 coarse spacings from the upper wall,
+ * 3.5 from the lower), the flow carrying particles through it (splits and merges). Within 2 %
+ * of u_max, the acceptance (measured 0.31 %; uniform at the same step 0.32 %). */
 static void poiseuille_zone(void)
 {
 	const char *zone[] = {"resolution.levels=1", "resolution.transition_over_dx=3.1",
-			      "resolution.zone1_x0_over_d=-0.49", "resolution.zone1_x1_over_d=0.49",
-			      "resolution.zone1_y0_over_d=-0.69", "resolution.zone1_y1_over_d=0.69",
+			      "resolution.zone1_x0_over_d=-0.35", "resolution.zone1_x1_over_d=0.35",
+			      "resolution.zone1_y0_over_d=-0.5", "resolution.zone1_y1_over_d=0.5",
 			      NULL};
 	double worst = poiseuille_run("poiseuille through a refined island", zone);
-	CHECK(worst < 0.10, "poiseuille through a refined island: %.3g %% of u_max (bound 10 %%; "
-	      "7.6 when written, 2 asked)", 100.0 * worst);
+	CHECK(worst < 0.02, "poiseuille through a refined island: %.3g %% of u_max", 100.0 * worst);
 }
 
 /* Sum of V |u|^2 / 2 over the fluid, V = l^2 each particle's volume per unit span. */

@@ -215,7 +215,7 @@ int main(void)
 	const char *tg[] = {"geometry.d_over_dx=20", "resolution.levels=1",
 			    "resolution.transition_over_dx=3.1",
 			    "resolution.zone1_x0_over_d=-0.2", "resolution.zone1_x1_over_d=0.23",
-			    "resolution.zone1_y0_over_d=-0.31", "resolution.zone1_y1_over_d=0.1", NULL};
+			    "resolution.zone1_y0_over_d=-0.29", "resolution.zone1_y1_over_d=0.1", NULL};
 	check_case("taylor-green, one zone", "cases/taylor-green.ini", tg, 1);
 	const char *sq2[] = {"resolution.levels=2", NULL};
 	check_case("square Re 200, two levels", "cases/square-re200-d10.ini", sq2, 0);

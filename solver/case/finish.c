@@ -127,10 +127,11 @@ static int zone_edge_ok(const struct config *c, const char *file, struct report 
 	else
 		snprintf(allowed, sizeof allowed, "zone%d_%s_over_d >= %.6g", k + 1, zone_edge[e], lo);
 	report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.zone%d_%s_over_d = %g (%s) "
-		    "puts zone %d's edge within the transition (%g coarser spacings, "
-		    "resolution.transition_over_dx, %s) of %s (allowed: %s)", file, k + 1,
-		    zone_edge[e], v, where(c, OFF(zone_over_d[k][e])).s, k + 1,
-		    c->transition_over_dx, where(c, OFF(transition_over_dx)).s, bound, allowed);
+		    "puts zone %d's edge within its margin to %s (resolution.transition_over_dx = "
+		    "%g coarser spacings, %s, plus one where the edge snaps toward it) (allowed: "
+		    "%s)", file, k + 1,
+		    zone_edge[e], v, where(c, OFF(zone_over_d[k][e])).s, k + 1, bound,
+		    c->transition_over_dx, where(c, OFF(transition_over_dx)).s, allowed);
 	return 0;
 }
 
@@ -173,8 +174,12 @@ static int zones_ok(const struct config *c, const char *file, struct report *rep
 			return 0;
 		}
 	}
-	/* zone 1 in the fluid: from the piston's start to the outlet band, wall to wall */
-	const double m1 = t * dx0 / D, cx = c->centre_x / D, cy = c->centre_y / D;
+	/* zone 1 in the fluid: from the piston's start to the outlet band, wall to wall. The
+	 * margins hold after the zones' edges snap outward to the coarser level's cell edges
+	 * (lattice.c; up to one coarser spacing): the transition plus one spacing (docs/method.md
+	 * 10.5; with less a snapped zone 2.5 spacings from a no-slip wall put the wall's rows
+	 * among the mixed ones and the Poiseuille flow 7.6 % off) */
+	const double m1 = (t + 1.0) * dx0 / D, cx = c->centre_x / D, cy = c->centre_y / D;
 	const double band = c->x_boundary == MPS_X_INFLOW_OUTFLOW ? c->outlet_band_over_dx * dx0 / D : 0;
 	char what[96];
 	if (!zone_edge_ok(c, file, rep, 0, 0, -cx + m1, HUGE_VAL, "the inlet") ||
@@ -184,7 +189,7 @@ static int zones_ok(const struct config *c, const char *file, struct report *rep
 	    !zone_edge_ok(c, file, rep, 0, 3, -HUGE_VAL, c->height / D - cy - m1, "the upper wall"))
 		return 0;
 	if (levels == 2) {
-		const double m2 = t * dx0 / 2 / D;
+		const double m2 = (t + 1.0) * dx0 / 2 / D;
 		for (int e = 0; e < 4; e++) {
 			const int upper = e % 2;
 			snprintf(what, sizeof what, "zone 1's %s edge", zone_edge[e]);
