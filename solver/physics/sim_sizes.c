@@ -223,7 +223,7 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 		return report_fail(rep, rc, "%s", why.last);
 	/* the consistent system from the symmetric solution (the grad arrays are free until
 	 * Step 9: the defect's scratch) */
-	struct defect_ctx ctx;
+	struct defect_ctx ctx = {0}; /* all NULL until defect_build allocates */
 	if (defect_build(dom, p, nb, w, &ctx) != MPS_OK) {
 		defect_free(&ctx);
 		return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the consistent "
