@@ -443,7 +443,7 @@ def accuracy_cell(re_, n, cfl, scheme, scales, dev, ref, no_run=False):
         continue_developed(dev, folder)  # its own particles, the CFL from t_start
         open(os.path.join(folder, "started"), "w").close()
     os.makedirs(folder, exist_ok=True)
-    wall, cpu, rc = 0.0, 0.0, 0
+    wall, cpu, rc, ran = 0.0, cell_cpu(folder), 0, False  # a cell done before: its kept CPU
     while True:
         s = summary(folder)
         if s and s.get("exit_code") == 3 and s.get("t_end_over_d_u", 0) * du > t_start:
@@ -464,13 +464,14 @@ def accuracy_cell(re_, n, cfl, scheme, scales, dev, ref, no_run=False):
                    ["--init-from", os.path.join(dev, "checkpoint.bin")]
         rc, c = run(cmd, os.path.join(folder, f"log-{int(time.time())}.txt"))
         wall += float((summary(folder) or {}).get("wall_s", 0.0))
-        cpu = cell_cpu(folder, c)
+        cpu, ran = cell_cpu(folder, c), True
         if rc != 0:
             break
     row.update(classify(folder, rc, cpu, t_start, du))
-    row["wall_s"] = round(wall, 1)  # over every piece (summary.json has the last one's)
-    if row["reached_d_u"] > 0:
-        row["wall_s_per_d_u"] = round(wall / row["reached_d_u"], 2)
+    if ran:  # the wall time of this invocation's pieces; a cell done before keeps its row's
+        row["wall_s"] = round(wall, 1)  # over every piece (summary.json has the last one's)
+        if row["reached_d_u"] > 0:
+            row["wall_s_per_d_u"] = round(wall / row["reached_d_u"], 2)
     if rc == 0:
         judge(row, window_stats(folder, t_start), ref, re_)
     else:
@@ -519,6 +520,8 @@ def accuracy(args):
         if o and not (r.get("cpu_s", math.nan) == r.get("cpu_s", math.nan)) and o.get("cpu_s") \
                 and o["cpu_s"] != "nan":
             r["cpu_s"], r["s_per_d_u"] = float(o["cpu_s"]), float(o["s_per_d_u"])
+        if o and "wall_s_per_d_u" not in r and o.get("wall_s_per_d_u") not in (None, "", "nan"):
+            r["wall_s_per_d_u"] = float(o["wall_s_per_d_u"])
     order = {(r["re"], r["d_over_dx"], r["cfl"], r["scheme"]): r for r in rows}
     for k, o in old.items():
         order[k] = {f: o[f] for f in ACC_FIELDS if f in o}
