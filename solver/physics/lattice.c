@@ -133,21 +133,28 @@ static size_t lay_out(const struct config *c, const struct geometry *g, const st
 	return e->failed ? (size_t)-1 : e->k;
 }
 
-/* The zones of the case in metres (absolute), and their snapped extents in g->zone: the
- * union of the level-k cells that overlap zone k+1. */
-static void zones_of(const struct config *c, struct geometry *g, struct zones *zone)
+/* The zones as the case gives them, in metres (absolute). */
+static struct zones raw_zones(const struct config *c)
 {
-	double h = g->dx, o = g->offset;
+	struct zones zone = {{{0.0}}};
+	for (int k = 0; k < c->resolution_levels; k++)
+		for (int e = 0; e < 4; e++)
+			zone.z[k][e] = (e < 2 ? c->centre_x : c->centre_y) + c->zone_over_d[k][e] * c->d;
+	return zone;
+}
+
+/* The snapped extents of the zones in g->zone: the union of the level-k cells that overlap
+ * zone k+1, whose edges lie at ctr + (m + o_k - 1/2) h_k. */
+static void snap_zones(const struct config *c, const struct zones *zone, struct geometry *g)
+{
 	for (int k = 0; k < g->levels; k++) {
+		const double h = g->dx / (double)(1 << k), o = g->level_offset[k];
 		for (int e = 0; e < 4; e++) {
 			const double ctr = e < 2 ? c->centre_x : c->centre_y;
-			zone->z[k][e] = ctr + c->zone_over_d[k][e] * c->d;
-			/* the cell edges of level k lie at ctr + (m + o - 1/2) h */
 			const double v = (zone->z[k][e] - ctr) / h - o + 0.5;
 			const double m = e % 2 ? ceil(v - 1e-9) : floor(v + 1e-9);
 			g->zone[k][e] = ctr + (m + o - 0.5) * h;
 		}
-		h *= 0.5, o = 2.0 * o - 0.5; /* level k+1: o_k = (o_{k+1} + 1/2)/2 */
 	}
 }
 
@@ -160,9 +167,11 @@ enum mps_status lattice_snap(const struct config *c, double margin_radius, struc
 	const int half_out = c->body == MPS_BODY_SQUARE && c->body_surface == MPS_SURFACE_HALF_OUT;
 	const int levels = c->resolution_levels;
 	const long nd_f = nd << levels; /* the finest level's D/dx: body-aligned */
-	double o = ((nd_f % 2) != half_out) ? 0.5 : 0.0;
-	for (int k = 0; k < levels; k++) /* the coarser levels: centres of 2 x 2 blocks */
-		o = 0.5 * (o + 0.5);
+	/* the coarser levels' nodes: centres of 2 x 2 blocks, o_{k-1} = (o_k + 1/2)/2 */
+	g->level_offset[levels] = ((nd_f % 2) != half_out) ? 0.5 : 0.0;
+	for (int k = levels; k > 0; k--)
+		g->level_offset[k - 1] = 0.5 * (g->level_offset[k] + 0.5);
+	const double o = g->level_offset[0];
 	const long margin = (long)ceil(margin_radius / dx);
 	const int layers = c->wall_layers;
 	struct box box = {0};
@@ -225,9 +234,9 @@ enum mps_status lattice_snap(const struct config *c, double margin_radius, struc
 	for (long j = l.r0; j <= l.r1; j++)
 		g->row_y[j - l.r0] = line(c->centre_y, o, dx, j);
 
-	struct zones zone;
+	const struct zones zone = raw_zones(c);
 	struct emit e;
-	zones_of(c, g, &zone);
+	snap_zones(c, &zone, g);
 	lay_out(c, g, &l, &zone, NULL, &e);
 	g->n_fluid0 = e.nf, g->n_wall1 = e.nw1, g->n_dummy = e.nwd;
 	memcpy(g->n_level, e.n_level, sizeof g->n_level);
@@ -250,10 +259,8 @@ enum mps_status lattice_populate(const struct config *c, const struct geometry *
 				 struct particles **out, struct report *rep)
 {
 	const double dx = g->dx;
-	struct zones zone;
+	const struct zones zone = raw_zones(c);
 	struct emit e;
-	struct geometry gz = *g; /* zones_of writes the snapped zones, the same as g's */
-	zones_of(c, &gz, &zone);
 	size_t n = lay_out(c, g, l, &zone, NULL, &e);
 	struct particles *p = NULL;
 	enum mps_status rc = particles_create(n + g->n_pool, &p);

@@ -31,6 +31,7 @@ struct geometry {
 	double offset;             /* lattice offset o (0 or 1/2; 1/4 or 1/2 with zones) */
 	int levels;                /* refined zones (resolution.levels): level k has spacing
 				      dx / 2^k, the finest is body-aligned */
+	double level_offset[3];    /* level k's lattice offset o_k (level 0's is `offset`) */
 	double zone[2][4];         /* m: zone k+1's x0, x1, y0, y1, snapped outward to level
 				      k's cell edges (the union of the cells it refines) */
 	size_t n_level[3];         /* initial fluid particles of each level */

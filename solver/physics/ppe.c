@@ -240,9 +240,7 @@ static inline int pair_entry(const struct ppe_matrix *m, size_t i, uint32_t j, d
 {
 	if (!pair_within(m, i, j, r2))
 		return 0;
-	double re = 0.5 * (m->re_at[i] + m->re_at[j]);
-	*aij = m->coef * m->vol_at[i] * m->vol_at[j] * kernel_w(sqrt(r2), re) *
-	       (m->re_at[i] * m->re_at[j] / (re * re));
+	*aij = ppe_pair_weight(m, i, j, r2);
 	return 1;
 }
 

@@ -15,10 +15,12 @@
 #ifndef MPS_PPE_H
 #define MPS_PPE_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "base/report.h"
 #include "case/config.h"
+#include "physics/kernel.h"
 #include "physics/neighbours.h"
 #include "physics/particles.h"
 #include "base/status.h"
@@ -59,6 +61,18 @@ struct ppe_matrix {
 	const double *re_at;  /* m, per slot */
 	const double *vol_at; /* dimensionless, per slot */
 };
+
+/* The pair weight a_ij where sizes differ (re_at set), for a pair with r_ij^2 = r2 within its
+ * radius (re_i + re_j)/2; 0 beyond it. The assembly's entry, and what a caller's defect
+ * must subtract to match the assembled rows (sim_sizes.c). */
+static inline double ppe_pair_weight(const struct ppe_matrix *m, size_t i, uint32_t j, double r2)
+{
+	const double re = 0.5 * (m->re_at[i] + m->re_at[j]);
+	if (r2 >= re * re)
+		return 0.0;
+	return m->coef * m->vol_at[i] * m->vol_at[j] * kernel_w(sqrt(r2), re) *
+	       (m->re_at[i] * m->re_at[j] / (re * re));
+}
 
 struct ppe;
 

@@ -5,15 +5,6 @@
 #include <stdlib.h>
 #include "physics/multires.h"
 
-/* The offset of level k's lattice, from the coarsest's: o_{k+1} = 2 o_k - 1/2. */
-static double level_offset(const struct geometry *g, int k)
-{
-	double o = g->offset;
-	for (int m = 0; m < k; m++)
-		o = 2.0 * o - 0.5;
-	return o;
-}
-
 static int inside(const double z[4], double x, double y, double margin)
 {
 	return x > z[0] - margin && x < z[1] + margin && y > z[2] - margin && y < z[3] + margin;
@@ -85,7 +76,7 @@ static enum mps_status merge_level(const struct geometry *g, double cx, double c
 				   size_t *merges)
 {
 	const struct box *box = &nb->box;
-	const double h = g->dx / (double)(1 << k), o = level_offset(g, k);
+	const double h = g->dx / (double)(1 << k), o = g->level_offset[k];
 	const int64_t nx = box->periodic_x ? (int64_t)llround(box->lx / h) : 0;
 	const int64_t ny = box->periodic_y ? (int64_t)llround(box->ly / h) : 0;
 	const int64_t stride = (nx > 0 ? nx : (int64_t)llround(box->lx / h) + 4) + 8;

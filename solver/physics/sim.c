@@ -90,8 +90,8 @@ static void initial_fields(const struct domain *dom, struct particles *p)
 static enum mps_status workspace_create(struct workspace *w, size_t cap, int sized)
 {
 	if (sized) {
-		double **more[] = {&w->re_at,      &w->vol_at, &w->row_factor, &w->rhs,
-				   &w->lap,        &w->re_n_at, &w->re_g_at, &w->reach};
+		double **more[] = {&w->re_at,   &w->vol_at,  &w->row_factor,
+				   &w->re_n_at, &w->re_g_at, &w->reach};
 		for (size_t k = 0; k < sizeof more / sizeof more[0]; k++)
 			if (!(*more[k] = calloc(cap, sizeof(double))))
 				return MPS_ERR_SYSTEM;
@@ -120,8 +120,8 @@ static void workspace_destroy(struct workspace *w)
 	free(w->shift_dx), free(w->shift_dy), free(w->shift_du), free(w->shift_dv);
 	free(w->ecs_density), free(w->ecs_rate);
 	free(w->role), free(w->perm), free(w->permute_buf);
-	free(w->mixed), free(w->re_at), free(w->vol_at), free(w->row_factor), free(w->rhs);
-	free(w->lap), free(w->re_n_at), free(w->re_g_at), free(w->reach);
+	free(w->mixed), free(w->re_at), free(w->vol_at), free(w->row_factor);
+	free(w->re_n_at), free(w->re_g_at), free(w->reach);
 	memset(w, 0, sizeof *w);
 }
 
@@ -247,8 +247,8 @@ void sim_memory_estimate(const struct domain *dom, int threads, struct sim_memor
 	m->neighbours = cap * (double)MEM_NEIGHBOURS + active * slots * sizeof(uint32_t) +
 			cells * sizeof(uint32_t);
 	m->workspace = cap * (double)MEM_WORKSPACE;
-	if (g->levels > 0) /* sim_sizes.h: mixed and eight arrays (re_at .. reach) */
-		m->workspace += cap * (8.0 * sizeof(double) + 1.0);
+	if (g->levels > 0) /* sim_sizes.h: mixed and six arrays (re_at .. reach) */
+		m->workspace += cap * (6.0 * sizeof(double) + 1.0);
 	/* the matrix: allocated for slots + 1 entries a row, but only its filled head (the rows
 	 * are packed) is ever touched */
 	m->ppe = cap * (double)MEM_PPE_VECTORS + nnz * (sizeof(uint32_t) + sizeof(double)) +
@@ -373,11 +373,8 @@ static void predict(const struct domain *dom, struct particles *p, const struct 
 			w->u_star[i] = U, w->v_star[i] = 0.0;
 			continue;
 		}
-		double re = dom->re_l, ci = c; /* at the particle's own spacing (lambda ~ l^2) */
-		if (sized) {
-			const double a = p->l[i] / dom->geo.dx;
-			re *= a, ci /= a * a;
-		}
+		/* at the particle's own spacing (sizes_prepare's radius; lambda ~ l^2, the volume) */
+		const double re = sized ? w->re_at[i] : dom->re_l, ci = sized ? c / w->vol_at[i] : c;
 		const struct op_lap_sums lap = op_laplacian_sums(p, nb, i, re, &field);
 		w->u_star[i] = p->u[i] + dt * (ci * lap.u + gx);
 		w->v_star[i] = p->v[i] + dt * (ci * lap.v);
@@ -651,7 +648,7 @@ static void shift(const struct domain *dom, struct particles *p, const struct ne
 		if (p->type[i] != MPS_FLUID || p->out[i] || (sized && w->mixed[i]))
 			continue;
 		/* at the particle's own spacing: its radius, step and cap (sized: l_i, else dx) */
-		const double l = sized ? p->l[i] : dx, re = sized ? dom->re_g * (l / dx) : dom->re_g;
+		const double l = sized ? p->l[i] : dx, re = sized ? w->re_g_at[i] : dom->re_g;
 		const double D = A * l * cfg->u * w->dt, cap = cfg->shift_max_over_dx * l;
 		double cx = 0.0, cy = 0.0, uxx = 0.0, uxy = 0.0, vxx = 0.0, vxy = 0.0;
 		int skip = 0;

@@ -69,7 +69,6 @@ struct workspace {
 	double *re_n_at, *re_g_at;   /* m: the density's and gradient's radius per particle */
 	double *reach;               /* m: each neighbour list's reach (sizes_reach) */
 	double *row_factor;          /* the PPE row's scale R_i */
-	double *rhs, *lap;           /* the corrected source; the least-squares Laplacian */
 };
 
 struct sim {

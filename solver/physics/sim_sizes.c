@@ -104,12 +104,11 @@ void sizes_mixed_divergence(const struct domain *dom, const struct particles *p,
 	mr_divergence(p, nb, &sg, at, u, v, div);
 }
 
-/* The PPE's pair weight a_ij of ppe.h for particles of several sizes. */
-static inline double matrix_weight(const struct domain *dom, const struct workspace *w, size_t i,
-				   const struct pair *q)
+/* The PPE matrix of particles of several sizes (ppe.h: a radius and a volume per particle). */
+static struct ppe_matrix sized_matrix(const struct domain *dom, const struct workspace *w)
 {
-	return dom->coef_lap * w->vol_at[i] * w->vol_at[q->j] * kernel_w(sqrt(q->r2), q->rp) *
-	       (w->re_at[i] * w->re_at[q->j] / (q->rp * q->rp));
+	return (struct ppe_matrix){MPS_LAP_STANDARD, dom->re_l, dom->coef_lap, 0, 0, 0, w->re_at,
+				   w->vol_at};
 }
 
 /* The defect of ppe.h at the mixed rows, D x = (A - K) x, A the symmetric matrix's row (its
@@ -150,6 +149,7 @@ static enum mps_status defect_build(const struct domain *dom, const struct parti
 				    struct defect_ctx *c)
 {
 	const struct mr_sizes sl = sizes_of(dom, p, dom->re_l);
+	const struct ppe_matrix mat = sized_matrix(dom, w);
 	const double eps = dom->cfg.eps_rel > 0.0 ? dom->cfg.eps_rel : 0.0;
 	size_t m = 0, *rows = malloc((p->count + 1) * sizeof *rows);
 	if (!rows)
@@ -173,7 +173,7 @@ static enum mps_status defect_build(const struct domain *dom, const struct parti
 		uint32_t t = 0;
 		MR_PAIRS(q, nb, p, i, &sl, MPS_MASK(p->type[q.j]) & MPS_MASK_ACTIVE)
 		{
-			double a = w->role[q.j] != PPE_NONE ? matrix_weight(dom, w, i, &q) : 0.0;
+			double a = w->role[q.j] != PPE_NONE ? ppe_pair_weight(&mat, i, q.j, q.r2) : 0.0;
 			dv[t] = w->row_factor[i] * dv[t] - a;
 			sa += a, t++;
 		}
@@ -195,6 +195,7 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 	const struct config *cfg = &dom->cfg;
 	const double rho = cfg->rho, dt = w->dt, gm = cfg->gamma_mix, n0 = dom->n0_n;
 	const struct mr_sizes sl = sizes_of(dom, p, dom->re_l);
+	const struct ppe_matrix m = sized_matrix(dom, w);
 	/* the source, times each row's factor R_i: vol_i^3 in one-size rows (the uniform row's
 	 * scale at that spacing), the local second moment sum_j a_ij r^2 / 2d where sizes meet */
 #pragma omp parallel for schedule(static)
@@ -206,7 +207,7 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 		if (w->mixed[i]) {
 			double m2 = 0.0;
 			MR_PAIRS(q, nb, p, i, &sl, w->role[q.j] != PPE_NONE)
-				m2 += matrix_weight(dom, w, i, &q) * q.r2;
+				m2 += ppe_pair_weight(&m, i, q.j, q.r2) * q.r2;
 			r = m2 / 4.0;
 		}
 		w->row_factor[i] = r;
@@ -214,8 +215,6 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 		double div = with_div ? w->div[i] : 0.0, g = w->mixed[i] ? 0.0 : gm;
 		w->source[i] = r * (-(1.0 - g) * rho / dt * div + g * rho / (dt * dt) * (p->n[i] - n0) / n0);
 	}
-	const struct ppe_matrix m = {MPS_LAP_STANDARD, dom->re_l, dom->coef_lap, 0, 0, 0,
-				     w->re_at, w->vol_at};
 	struct report why = report_to(NULL);
 	enum mps_status rc = ppe_solve(ppe, p, nb, &m, w->role, w->source, cfg->p_out, cfg->eps_rel,
 				       p->p, st, &why);
