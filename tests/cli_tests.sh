@@ -403,7 +403,7 @@ bad_input)
 	try malformed_number $'[flow]\nnu = 1e-6x' "bad.ini:2: key 'flow.nu'"
 	try out_of_range $'[time]\ncfl = 5' "bad.ini:2: key 'time.cfl'.*allowed"
 	try bad_word $'[geometry]\ny_boundary = sticky' "bad.ini:2: key 'geometry.y_boundary'"
-	try d_over_dx_fraction $'[geometry]\nd_over_dx = 12.5' "bad.ini:2: key 'geometry.d_over_dx'"
+	try d_over_dx_fraction $'[geometry]\nd_over_dx = 12.5' "geometry.d_over_dx = 12.5 .line 2. must be a whole number"
 	try body_outside $'[geometry]\ncentre_x = 3.0' "geometry.*centre_x"
 	try set_unknown $'[time]\ncfl = 0.1' "--set:1: key 'time.cflx'" --set time.cflx=0.2
 	try set_malformed $'[time]\ncfl = 0.1' "--set:1" --set timecfl

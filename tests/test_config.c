@@ -590,8 +590,11 @@ static void test_errors(void)
 			  "'geometry.wall_layers'", "[2, 6]");
 	expect_load_error("negative seed", "[debug]\nseed = -1\n", 2, "'debug.seed'",
 			  "out of range");
-	expect_load_error("non-integer D/dx", "[geometry]\nd_over_dx = 25.5\n", 2,
-			  "'geometry.d_over_dx'", "whole number");
+	expect_finish_error("non-integer D/dx", "[geometry]\nd_over_dx = 25.5\n", 2,
+			    "geometry.d_over_dx", "whole number");
+	expect_finish_error("zones: non-integer D/dx at the body",
+			    "[geometry]\nd_over_dx = 6.3\n[resolution]\nlevels = 2\n", 2,
+			    "geometry.d_over_dx", "D/dx = 25.2");
 	expect_load_error("syntax: no ]", "[geometry]\nd = 0.1\n[flow\n", 3, "[flow",
 			  "syntax error");
 	expect_load_error("syntax: no =", "[geometry]\nd 0.1\n", 2, "d 0.1", "syntax error");

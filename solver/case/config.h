@@ -75,7 +75,7 @@ struct config {
 
 	/* [geometry] */
 	double d;                  /* m, reference length D (body side), default 0.1 */
-	double d_over_dx;          /* D/dx, must be an integer, default 25 */
+	double d_over_dx;          /* D/dx (the coarsest level's), d_over_dx 2^levels whole, default 25 */
 	double length;             /* m, domain length (inlet to outlet), default 2.5 (25 D) */
 	double height;             /* m, domain height (wall to wall), default 1.2 (12 D) */
 	double centre_x;           /* m, body centre / lattice reference x, default 0.7 (7 D) */

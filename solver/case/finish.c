@@ -277,11 +277,20 @@ enum mps_status config_finish(struct config *c, struct report *rep)
 				   where(c, config_keys[i].offset).s, why, allowed);
 	}
 
-	if (fabs(c->d_over_dx - round(c->d_over_dx)) >= 1e-9)
+	/* the body spans whole spacings of the finest level (with zones the coarsest may not) */
+	const double nd_body = c->d_over_dx * (double)(1 << c->resolution_levels);
+	if (fabs(nd_body - round(nd_body)) >= 1e-9 && c->resolution_levels == 0)
 		return report_fail(rep, MPS_ERR_INPUT, "%s: geometry: geometry.d_over_dx = %.17g (%s) "
 				   "must be a whole number, the body spans whole spacings (allowed: "
 				   "whole number in [2, 400])", file, c->d_over_dx,
 				   where(c, OFF(d_over_dx)).s);
+	if (fabs(nd_body - round(nd_body)) >= 1e-9)
+		return report_fail(rep, MPS_ERR_INPUT, "%s: geometry: geometry.d_over_dx = %.12g (%s) "
+				   "with resolution.levels = %d (%s) puts D/dx = %.12g at the body, "
+				   "which must be a whole number: the body spans whole spacings of the "
+				   "finest level (allowed: d_over_dx 2^levels a whole number)", file,
+				   c->d_over_dx, where(c, OFF(d_over_dx)).s, c->resolution_levels,
+				   where(c, OFF(resolution_levels)).s, nd_body);
 	for (int g = 0; g < 2; g++) {
 		const double re = g ? c->re_g_over_dx : c->re_n_over_dx;
 		const char *key = g ? "re_g_over_dx" : "re_n_over_dx";

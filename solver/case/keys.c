@@ -73,7 +73,8 @@ const struct key config_keys[] = {
 	KEY("geometry", "d", K_REAL, d, "m", "0.1", "reference length D: the side of the body",
 	    GT(0)),
 	KEY("geometry", "d_over_dx", K_REAL, d_over_dx, "-", "25",
-	    "particles across D: spacing dx = D / d_over_dx", CC(2, 400), .whole = 1),
+	    "particles across D: spacing dx = D / d_over_dx (with zones: the coarsest level's; "
+	    "d_over_dx 2^levels, the body's, a whole number)", CC(2, 400)),
 	KEY("geometry", "length", K_REAL, length, "m", "2.5",
 	    "domain length, inlet to outlet (snapped to the lattice)", GT(0), .def_note = "25 D"),
 	KEY("geometry", "height", K_REAL, height, "m", "1.2",

@@ -162,11 +162,11 @@ enum mps_status lattice_snap(const struct config *c, double margin_radius, struc
 			     struct layout *lp, struct box *boxp, struct report *rep)
 {
 	const double dx = config_dx(c);
-	const long nd = lround(c->d_over_dx);
 	/* the body's faces (w1) or its W1 ring (half_out, dx/2 inside them) on lattice lines */
 	const int half_out = c->body == MPS_BODY_SQUARE && c->body_surface == MPS_SURFACE_HALF_OUT;
 	const int levels = c->resolution_levels;
-	const long nd_f = nd << levels; /* the finest level's D/dx: body-aligned */
+	const long nd_f = lround(c->d_over_dx * (double)(1 << levels)); /* the finest level's
+									   D/dx: body-aligned */
 	/* the coarser levels' nodes: centres of 2 x 2 blocks, o_{k-1} = (o_k + 1/2)/2 */
 	g->level_offset[levels] = ((nd_f % 2) != half_out) ? 0.5 : 0.0;
 	for (int k = levels; k > 0; k--)

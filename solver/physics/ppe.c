@@ -128,6 +128,13 @@ void ppe_destroy(struct ppe **ps)
 
 const struct ppe_csr *ppe_system(const struct ppe *ppe) { return &ppe->a; }
 
+double ppe_tolerance(struct ppe *ppe, double tol)
+{
+	const double was = ppe->tol;
+	ppe->tol = tol;
+	return was;
+}
+
 void ppe_get_direct_counts(const struct ppe *ppe, struct ppe_direct_counts *out)
 {
 	out->solves = ppe->direct_solves, out->symbolic_reused = ppe->symbolic_reused;
@@ -787,9 +794,12 @@ static void defect_rows(struct ppe *s, const struct particles *p, const uint8_t 
 		out[r] = df->dp[a->particle[r]];
 }
 
-/* The preconditioner's CG tolerance: measured on the Taylor-Green vortex with a refined
- * patch, 1e-1 / 1e-2 / 1e-5 take the same 10 outer iterations a step and 2 / 3 / 6 CG
- * iterations each (docs/method.md 10.7). */
+/* The preconditioner of the outer iterations: one V-cycle of the solve's AMG when it has
+ * one; otherwise a CG solve to CORRECT_INNER_TOL (Jacobi or IC(0) applied once leave
+ * FGMRES short of its tolerance in 20 iterations: IC(0) at residual 2e-3 on the square
+ * cylinder at D/dx 25 at the body). Measured on that cylinder (docs/method.md 10.7): the
+ * V-cycle takes half the solve's time of CG to 0.1 (2-3 iterations each, the same 10
+ * outer iterations a step as 1e-2 and 1e-5 on the Taylor-Green patch), Cd equal to 1e-5. */
 #define CORRECT_INNER_TOL 0.1
 
 enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint8_t *role,
@@ -837,11 +847,16 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 			/* z = A^-1 v by CG with the solve's preconditioner (CHOLMOD's: Jacobi) */
 			const int direct_solver = s->solver == MPS_PPE_CHOLMOD;
 			const double tol_solve = s->tol; /* a loose solve: FGMRES takes it */
-			s->tol = CORRECT_INNER_TOL;
-			cg(s, direct_solver ? MPS_PPE_CG_JACOBI : s->solver, vk, zk,
-			   direct_solver && k == 0, &cs_st);
-			s->tol = tol_solve;
-			inner += cs_st.iterations;
+			if (s->solver == MPS_PPE_CG_AMG) {
+				precondition(s, s->solver, vk, zk);
+				inner++;
+			} else {
+				s->tol = CORRECT_INNER_TOL;
+				cg(s, direct_solver ? MPS_PPE_CG_JACOBI : s->solver, vk, zk,
+				   direct_solver && k == 0, &cs_st);
+				s->tol = tol_solve;
+				inner += cs_st.iterations;
+			}
 			if (s->singular)
 				remove_mean(s, zk, n);
 			defect_rows(s, p, role, df, zk, 0.0, w); /* K' z = A z - D(z) */

@@ -30,7 +30,7 @@ enum ppe_role { PPE_NONE = 0, PPE_UNKNOWN = 1, PPE_DIRICHLET = 2 };
 struct ppe_stats {
 	size_t unknowns, nnz;
 	int iterations;
-	int inner_iterations; /* ppe_correct: the CG iterations of its preconditioner */
+	int inner_iterations; /* ppe_correct: its preconditioner's V-cycles or CG iterations */
 	double residual;   /* final ||b - A x|| / ||b|| (0 when b = 0) */
 	int converged;
 	int singular;      /* 1 when the all-Neumann projection was used */
@@ -104,6 +104,10 @@ struct ppe_direct_counts {
 };
 void ppe_get_direct_counts(const struct ppe *ppe, struct ppe_direct_counts *out);
 
+/* Set the relative residual of later CG solves (ppe_create's tol); returns the previous
+ * one. */
+double ppe_tolerance(struct ppe *ppe, double tol);
+
 /* The system of the last ppe_solve (for tests and diagnostics). */
 const struct ppe_csr *ppe_system(const struct ppe *ppe);
 
@@ -124,9 +128,10 @@ struct ppe_defect {
 
 /* After ppe_solve: solve K' x = b (the assembled right-hand side; Dirichlet rows at p_out)
  * from the pressure in (ppe_solve's solution) by flexible GMRES, at most max_outer
- * iterations, each preconditioned by a CG solve with the symmetric matrix (its
- * preconditioner reused), to tol of |b|. stats: the outer iterations, the inner CG
- * iterations summed, the consistent system's residual; converged within 10 tol. */
+ * iterations, each preconditioned with the symmetric matrix (its preconditioner reused):
+ * one AMG V-cycle, or with another solver a loose CG solve, to tol of |b|. stats: the outer
+ * iterations, the preconditioner's (V-cycles or CG iterations) summed, the consistent
+ * system's residual; converged within 10 tol. */
 enum mps_status ppe_correct(struct ppe *ppe, const struct particles *p, const uint8_t *role,
 			    double p_out, const struct ppe_defect *defect, int max_outer, double tol,
 			    double *pressure, struct ppe_stats *stats,

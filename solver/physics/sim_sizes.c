@@ -23,6 +23,11 @@ static struct mr_sizes mixed_of(const struct domain *dom, const struct particles
 	return (struct mr_sizes){p->l, re / dom->geo.dx, dom->geo.dx, w->mixed};
 }
 
+/* The symmetric solve's tolerance before the consistent one (ppe_correct): on the square
+ * cylinder at D/dx 25 at the body, 1e-2 takes 18.4 V-cycles a step in all, 1e-5 22.7, the
+ * case's 1e-8 26.9, Cd the same to 1e-5 (docs/method.md 10.7). */
+#define CORRECT_START_TOL 1e-2
+
 static const struct op_sel fluid_over_active = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE};
 
 void sizes_reach(const struct domain *dom, const struct particles *p, double *reach)
@@ -215,9 +220,12 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 		double div = with_div ? w->div[i] : 0.0, g = w->mixed[i] ? 0.0 : gm;
 		w->source[i] = r * (-(1.0 - g) * rho / dt * div + g * rho / (dt * dt) * (p->n[i] - n0) / n0);
 	}
+	/* the symmetric solve only starts the consistent one: to CORRECT_START_TOL */
 	struct report why = report_to(NULL);
+	const double tol = ppe_tolerance(ppe, CORRECT_START_TOL);
 	enum mps_status rc = ppe_solve(ppe, p, nb, &m, w->role, w->source, cfg->p_out, cfg->eps_rel,
 				       p->p, st, &why);
+	ppe_tolerance(ppe, tol);
 	if (rc != MPS_OK)
 		return report_fail(rep, rc, "%s", why.last);
 	/* the consistent system from the symmetric solution (the grad arrays are free until
