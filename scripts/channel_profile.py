@@ -8,7 +8,7 @@ A thin command over the post-processing module (pipelines/mpspost/channel.py,
 channel_profile: the box kernel, fluid particles within dx/2 of each station binned by rows
 of height dx, averaged over the snapshots of the window; docs/postprocessing.md). Prints the
 largest |<u>/U - 1| of each station, the fluid count range and the mean number-density
-deviation (diagnostics.csv); --json writes them (without the profiles themselves, which the
+deviation (diagnostics.csv), the fluid volume's range over the snapshots (sum of size^2); --json writes them (without the profiles themselves, which the
 module returns). Exit 2 with one message naming the file on a missing or unreadable input.
 """
 import argparse
@@ -41,7 +41,8 @@ def main():
     out = {k: r[k] for k in ("run", "d_over_dx", "window_over_d_u", "snapshots")}
     out["stations"] = [{k: s[k] for k in ("x_over_d", "bins", "max_abs_dev", "mean_u_over_u")}
                        for s in r["stations"]]
-    for k in ("fluid_min", "fluid_max", "inflow_column", "nd_dev_mean_max", "nd_dev_mean_mean"):
+    for k in ("fluid_min", "fluid_max", "inflow_column", "nd_dev_mean_max", "nd_dev_mean_mean",
+              "volume_min_m2", "volume_max_m2", "inflow_column_volume_m2"):
         out[k] = r[k]
     print(f"window {t0:g}-{t1:g} D/U, {r['snapshots']} snapshots, D/dx = {r['d_over_dx']:g}")
     for s in out["stations"]:
@@ -49,6 +50,10 @@ def main():
               f"over {s['bins']} rows (mean {s['mean_u_over_u']:.5f})")
     print(f"  fluid count {out['fluid_min']}..{out['fluid_max']} "
           f"(range {out['fluid_max']-out['fluid_min']}, inflow column {out['inflow_column']})")
+    dv = out["volume_max_m2"] - out["volume_min_m2"]
+    print(f"  fluid volume {out['volume_min_m2']:.6g}..{out['volume_max_m2']:.6g} m^2 per m "
+          f"(range {dv / out['inflow_column_volume_m2']:.3f} inflow columns' volume, "
+          f"{100 * dv / out['volume_max_m2']:.3f} %)")
     print(f"  mean |n-n0|/n0: max {100*out['nd_dev_mean_max']:.3f} %, "
           f"mean {100*out['nd_dev_mean_mean']:.3f} %")
     if a.json:

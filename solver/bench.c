@@ -11,7 +11,8 @@
  * (the count `mpsflow check` reports for a case started from rest); particle_steps_per_s =
  * particles / s_per_step; ppe_fraction = (assembly + solve) / step; peak_rss_mb =
  * getrusage ru_maxrss (kB on Linux) in MB of 10^6 bytes, memory_per_particle_b = peak RSS
- * in bytes / particles. */
+ * in bytes / particles; with zones particles_level0..2 the fluid particles of each level
+ * when the timed steps begin (d_over_dx_body the finest level's D/dx). */
 #include "bench.h"
 
 #include <omp.h>
@@ -24,6 +25,7 @@
 #include "io/checkpoint.h"
 #include "memory.h"
 #include "analysis/means.h"
+#include "physics/refine.h"
 #include "physics/sim.h"
 #include "base/version.h"
 
@@ -155,6 +157,11 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 
 	const size_t particles = particles_count_type(s->p, MPS_FLUID);
 	const size_t active = count_active(s->p);
+	size_t per_level[3] = {0}; /* fluid particles by level (refine_level) */
+	const int levels = s->dom.geo.levels;
+	for (size_t i = 0; i < s->p->count; i++)
+		if (s->p->type[i] == MPS_FLUID)
+			per_level[refine_level(s->p->l[i], s->dom.geo.dx)]++;
 	double ph[PH_COUNT] = {0}, wall = 0.0, it_sum = 0.0, unknowns_sum = 0.0;
 	int it_max = 0;
 	struct ppe_direct_counts dc0, dc1;
@@ -205,6 +212,14 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	fprintf(out, "particles: %zu fluid, %zu active (fluid + walls), capacity %zu; PPE "
 		     "unknowns %.0f (mean)\n\n",
 		particles, active, s->p->capacity, unknowns_sum / n);
+	if (levels > 0) {
+		fprintf(out, "levels: D/dx = %g at the body, %g far; fluid particles", cfg->d_over_dx *
+			(double)(1 << levels), cfg->d_over_dx);
+		for (int k = 0; k <= levels; k++)
+			fprintf(out, "%s level %d (D/dx %g) %zu", k ? "," : "", k,
+				cfg->d_over_dx * (double)(1 << k), per_level[k]);
+		fprintf(out, "\n\n");
+	}
 	fprintf(out, "%-36s %12s %8s\n", "phase", "s/step", "share");
 	for (int q = 0; q < PH_COUNT; q++)
 		fprintf(out, "%-36s %12.6f %7.2f%%\n", phase_names[q][0], ph[q] / n,
@@ -237,6 +252,12 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	line_put(&l, "steps", "%ld", o->steps);
 	line_put(&l, "warmup_steps", "%ld", o->warmup);
 	line_put(&l, "d_over_dx", "%.10g", cfg->d_over_dx);
+	line_put(&l, "d_over_dx_body", "%.10g", cfg->d_over_dx * (double)(1 << levels));
+	for (int k = 0; k <= 2; k++) {
+		char key[32];
+		snprintf(key, sizeof key, "particles_level%d", k);
+		line_put(&l, key, "%zu", per_level[k]);
+	}
 	line_put(&l, "re", "%.10g", config_re(cfg));
 	line_put(&l, "dt_s", "%.17g", dt);
 	line_put(&l, "d_over_u_s", "%.17g", du);

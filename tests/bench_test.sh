@@ -11,6 +11,8 @@
 #     dt_s = check's dt to 1e-8 (printed to 9 digits), s_per_d_u = s_per_step (D/U) / dt to
 #     1e-9 relative;
 #   - from a checkpoint of 4 steps: start = checkpoint, t_start = 4 dt;
+#   - with zones (cases/taylor-green-patch.ini, from rest): the fluid particles by level are
+#     those `mpsflow check` counts in the layout;
 #   - bad options and a checkpoint of another case: exit 2.
 # usage: bench_test.sh MPSFLOW SOURCE_DIR
 set -u
@@ -88,6 +90,24 @@ expect "[ $? -eq 0 ]" "bench from a checkpoint exits 0"
 expect "printf '%s\n' \"\$out\" | grep -q '^start: checkpoint'" "report names the checkpoint"
 err=$(py_check "$(printf '%s\n' "$out" | tail -n 1)" "$fluid" "$d" "$u" "$dt" 2 0 checkpoint "$solver" 2>&1)
 expect "[ $? -eq 0 ]" "JSON line from the checkpoint ($err)"
+
+# with zones: the particles by level from rest (no warm-up) are the layout's, as check counts
+# them, and add up to the fluid count
+patch=$src/cases/taylor-green-patch.ini
+levels=$("$bin" check "$patch" | sed -n 's/^;   level \([01]\): .*: \([0-9]*\) fluid particles$/\1 \2/p')
+out=$("$bin" bench "$patch" --steps 1 --warmup 0)
+expect "[ $? -eq 0 ] && printf '%s\n' \"\$out\" | grep -q '^levels: D/dx = 40 at the body, 20 far'" \
+	"bench on zones prints the levels"
+err=$(/usr/bin/python3 -c '
+import json, sys
+j = json.loads(sys.argv[1])
+want = dict(line.split() for line in sys.argv[2].splitlines())
+got = {str(k): j["particles_level%d" % k] for k in range(2)}
+assert got == {k: int(v) for k, v in want.items()}, "levels %s, check %s" % (got, want)
+assert sum(got.values()) == j["particles"] and j["particles_level2"] == 0, "sum"
+assert j["d_over_dx_body"] == 40 and j["d_over_dx"] == 20, "D/dx"
+' "$(printf '%s\n' "$out" | tail -n 1)" "$levels" 2>&1)
+expect "[ $? -eq 0 ] && [ -n '$levels' ]" "particles by level = check's layout ($err)"
 
 for bad_args in "--steps 0" "--steps x" "--warmup -1" "--out $work/x" "--quiet" "--frobnicate"; do
 	# shellcheck disable=SC2086

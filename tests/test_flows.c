@@ -33,6 +33,7 @@
 #include <string.h>
 #include <stdlib.h>
 
+#include "physics/refine.h"
 #include "physics/sim.h"
 #include "test_support.h"
 #include "unit.h"
@@ -410,15 +411,102 @@ static void uniform_through_zone(void)
 	sim_destroy(&s);
 }
 
+/* Strays (refine.h): the fine half of the zone box's lattice turned by 30 degrees and
+ * carried out of the zone (the far side of the periodic box), with a varying velocity; one
+ * refine_update. Oracles: the fluid's volume sum l^2 and momentum sum l^2 u to 1e-12 of
+ * theirs before (mr_merge at the volume-weighted centre); and the rule itself, checked over
+ * all pairs: every fine particle left farther than 2 l_0 outside has fewer than three other
+ * fine particles left within 1.5 l_0 (else the stray pass would have merged it). A turned
+ * lattice puts three or five in many cells, so the cells alone leave strays. */
+static void strays_merge(void)
+{
+	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1",
+			      "geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",
+			      "geometry.x_boundary=periodic", "geometry.y_boundary=periodic",
+			      "flow.u=1e-3", "flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0",
+			      "time.dt=0.625", "time.t_end=1000", "resolution.levels=1",
+			      "resolution.transition_over_dx=3.1",
+			      "resolution.zone1_x0_over_d=-0.2", "resolution.zone1_x1_over_d=0.2",
+			      "resolution.zone1_y0_over_d=-0.2", "resolution.zone1_y1_over_d=0.2", NULL};
+	struct config c;
+	test_config(&c, sets);
+	struct sim *s = NULL;
+	struct report rep = report_to(stderr);
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "strays sim_create: %s", rep.last);
+	if (!s)
+		return;
+	struct particles *p = s->p;
+	const struct geometry *g = &s->dom.geo;
+	const double h = g->dx, ct = sqrt(3.0) / 2.0, st = 0.5, L = c.length;
+	double v0 = 0.0, mx0 = 0.0, my0 = 0.0;
+	size_t fine0 = 0;
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID)
+			continue;
+		if (refine_level(p->l[i], h) == 1) { /* turned about the centre, moved L/2 */
+			const double x = p->x[i] - c.centre_x, y = p->y[i] - c.centre_y;
+			p->x[i] = c.centre_x + ct * x - st * y + 0.5 * L;
+			p->y[i] = c.centre_y + st * x + ct * y;
+			p->x[i] -= L * floor((p->x[i] - s->nb->box.x0) / L);
+			fine0++;
+		}
+		p->u[i] = c.u * (1.0 + 0.3 * sin(40.0 * p->x[i])), p->v[i] = 0.2 * c.u * cos(30.0 * p->y[i]);
+		const double a = p->l[i] * p->l[i];
+		v0 += a, mx0 += a * p->u[i], my0 += a * p->v[i];
+	}
+	struct refine_counts rc;
+	CHECK(refine_update(g, c.centre_x, c.centre_y, s->nb, p, &s->counters.next_id, NULL, &rc) ==
+	      MPS_OK, "strays: refine_update");
+	double v1 = 0.0, mx1 = 0.0, my1 = 0.0;
+	size_t left = 0, far = 0, wrong = 0;
+	const double *z = g->zone[0];
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID)
+			continue;
+		const double a = p->l[i] * p->l[i];
+		v1 += a, mx1 += a * p->u[i], my1 += a * p->v[i];
+		if (refine_level(p->l[i], h) != 1)
+			continue;
+		left++;
+		const double out = fmax(fmax(z[0] - p->x[i], p->x[i] - z[1]),
+					fmax(z[2] - p->y[i], p->y[i] - z[3]));
+		if (out <= 2.0 * h)
+			continue;
+		far++;
+		size_t near = 0;
+		for (size_t j = 0; j < p->count; j++) {
+			if (j == i || p->type[j] != MPS_FLUID || refine_level(p->l[j], h) != 1)
+				continue;
+			double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i];
+			dx -= L * nearbyint(dx / L), dy -= L * nearbyint(dy / L);
+			near += dx * dx + dy * dy <= 2.25 * h * h;
+		}
+		wrong += near >= 3;
+	}
+	printf("strays: %zu fine particles turned 30 degrees out of the zone, %zu merges, %zu left "
+	       "(%zu farther than 2 l_0 out, %zu of them with three partners within 1.5 l_0); volume "
+	       "%+.1e, momentum %+.1e / %+.1e\n", fine0, rc.merges, left, far, wrong, v1 / v0 - 1.0,
+	       mx1 / mx0 - 1.0, (my1 - my0) / fabs(my0));
+	CHECK(fabs(v1 / v0 - 1.0) <= 1e-12, "strays: volume %+.2e", v1 / v0 - 1.0);
+	CHECK(fabs(mx1 / mx0 - 1.0) <= 1e-12 && fabs(my1 - my0) <= 1e-12 * fabs(mx0),
+	      "strays: momentum %+.2e, %+.2e", mx1 / mx0 - 1.0, (my1 - my0) / fabs(mx0));
+	CHECK(wrong == 0, "strays: %zu left with three partners within 1.5 l_0", wrong);
+	CHECK(rc.merges > 0 && 4 * rc.merges + left == fine0, "strays: %zu merges, %zu left of %zu",
+	      rc.merges, left, fine0);
+	sim_destroy(&s);
+}
+
 int main(int argc, char **argv)
 {
 	if (argc > 1 && !strcmp(argv[1], "patch")) { /* the multi-size flows alone */
 		uniform_through_zone();
+		strays_merge();
 		taylor_green_patch();
 		poiseuille_zone();
 		return unit_report();
 	}
 	uniform_through_zone();
+	strays_merge();
 	taylor_green_patch();
 	poiseuille();
 	poiseuille_zone();

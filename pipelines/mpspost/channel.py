@@ -23,7 +23,9 @@ def channel_profile(run, stations=DEFAULT_STATIONS, t0=None, t1=None, quiet=True
     """The box-kernel profiles over t0 .. t1 (D/U; default the second half of the series):
     a dict run, d_over_dx, window_over_d_u, snapshots, stations (each x_over_d, bins,
     max_abs_dev, mean_u_over_u, and the arrays y_m and u_over_u of the filled bins), fluid_min,
-    fluid_max, inflow_column, nd_dev_mean_max, nd_dev_mean_mean, kernel, files."""
+    fluid_max, inflow_column, nd_dev_mean_max, nd_dev_mean_mean, volume_min_m2,
+    volume_max_m2 (the fluid's volume per unit span over the snapshots, sum of size^2),
+    inflow_column_volume_m2 (one inflow column's: height x dx), kernel, files."""
     c = run.config
     D, dx, U = c.d, c.dx, c.u
     du = D / U
@@ -43,9 +45,12 @@ def channel_profile(run, stations=DEFAULT_STATIONS, t0=None, t1=None, quiet=True
     counts = {s: None for s in stations}
     edges = None
     prog = Progress("snapshot", len(use), quiet)
+    volumes = []  # the fluid's volume per unit span (m^2): sum of size^2
     for k, (_, path) in enumerate(use, 1):
         snap = run.snapshot(path)
         fl = snap.type == FLUID
+        size = snap.size[fl] if snap.size is not None else np.full(int(fl.sum()), dx)
+        volumes.append(float(np.sum(size.astype(float) ** 2)))
         x, y, u = snap.points[fl, 0], snap.points[fl, 1], snap.velocity[fl, 0]
         if edges is None:
             ylo, yhi = y.min() - 0.5 * dx, y.max() + 0.5 * dx
@@ -92,6 +97,8 @@ def channel_profile(run, stations=DEFAULT_STATIONS, t0=None, t1=None, quiet=True
             "fluid_min": min(nf), "fluid_max": max(nf),
             "inflow_column": int(round((edges[-1] - edges[0]) / dx)),
             "nd_dev_mean_max": max(nd), "nd_dev_mean_mean": float(np.mean(nd)),
+            "volume_min_m2": min(volumes), "volume_max_m2": max(volumes),
+            "inflow_column_volume_m2": (edges[-1] - edges[0]) * dx,
             "kernel": {"name": "box", "particles": "fluid", "half_width_m": 0.5 * dx,
                        "row_height_m": dx},
             "files": [p for _, p in use] + [diag]}

@@ -93,7 +93,8 @@ def _dataset(g, name, path, shape=None, dtype_kind=None):
 class Snapshot:
     """One particle snapshot (docs/outputs.md): points (N x 2, m), velocity (N x 2, m/s),
     pressure (N, Pa), number_density (N), type (N, uint8: 0 fluid, 1 W1, 2 WD), id (N,
-    int64), time (s), step."""
+    int64), time (s), step; size (N, m: each particle's spacing) or None in a file written
+    before the solver wrote it."""
 
     def __init__(self, path):
         self.path = path
@@ -106,6 +107,8 @@ class Snapshot:
             self.number_density = _dataset(g, "PointData/number_density", path, (n,), "f")
             self.type = _dataset(g, "PointData/type", path, (n,), "iu")
             self.id = _dataset(g, "PointData/id", path, (n,), "iu")
+            self.size = (_dataset(g, "PointData/size", path, (n,), "f")
+                         if "PointData/size" in g else None)
             self.time = float(_dataset(g, "FieldData/TimeValue", path, (1,), "f")[0])
             self.step = int(_dataset(g, "FieldData/Step", path, (1,), "iu")[0])
         self.points = pts[:, :2]

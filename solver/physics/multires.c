@@ -186,14 +186,23 @@ static inline double ls_coefficient(const struct mr_sizes *s, const struct ls_st
 	return w * ge / (st->h * st->h);
 }
 
-static double laplacian_at(const struct particles *p, const struct neighbours *nb,
-			   const struct mr_sizes *s, unsigned over, const double *f, size_t i)
+/* The Laplacian of f at i, and of g (if not NULL) from the same stencil. */
+static void laplacian_at(const struct particles *p, const struct neighbours *nb,
+			 const struct mr_sizes *s, unsigned over, const double *f, const double *g,
+			 size_t i, double *lf, double *lg)
 {
 	const struct ls_stencil st = ls_stencil_at(p, nb, s, over, i);
-	double lap = 0.0;
+	double a = 0.0, b = 0.0;
 	MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & over)
-		lap += ls_coefficient(s, &st, i, &q) * (f[q.j] - f[i]);
-	return lap;
+	{
+		const double c = ls_coefficient(s, &st, i, &q);
+		a += c * (f[q.j] - f[i]);
+		if (g)
+			b += c * (g[q.j] - g[i]);
+	}
+	*lf = a;
+	if (g)
+		*lg = b;
 }
 
 size_t mr_laplacian_stencil(const struct particles *p, const struct neighbours *nb,
@@ -215,7 +224,15 @@ void mr_laplacian(const struct particles *p, const struct neighbours *nb, const 
 		  struct op_sel sel, const double *f, double *lap)
 {
 	FOR_SELECTED(p, sel, s)
-		lap[i] = laplacian_at(p, nb, s, sel.over, f, i);
+		laplacian_at(p, nb, s, sel.over, f, NULL, i, &lap[i], NULL);
+}
+
+void mr_laplacian2(const struct particles *p, const struct neighbours *nb,
+		   const struct mr_sizes *s, struct op_sel sel, const double *f, const double *g,
+		   double *lap_f, double *lap_g)
+{
+	FOR_SELECTED(p, sel, s)
+		laplacian_at(p, nb, s, sel.over, f, g, i, &lap_f[i], &lap_g[i]);
 }
 
 enum mps_status mr_split(struct particles *p, size_t i, const size_t *slots, int64_t *next_id,

@@ -91,6 +91,11 @@ void mr_divergence(const struct particles *p, const struct neighbours *nb,
 		   double *div);
 void mr_laplacian(const struct particles *p, const struct neighbours *nb, const struct mr_sizes *s,
 		  struct op_sel sel, const double *f, double *lap);
+/* The same for two fields from one stencil per particle (the velocity's components): each
+ * equal to the bit to mr_laplacian's. */
+void mr_laplacian2(const struct particles *p, const struct neighbours *nb,
+		   const struct mr_sizes *s, struct op_sel sel, const double *f, const double *g,
+		   double *lap_f, double *lap_g);
 /* The same as a stencil at particle i: lap_i = sum_k c[k] (f[j[k]] - f_i) over the partners
  * of type mask `over` (the pair loop's order), at most cap written; returns how many there
  * are (the caller's arrays hold them when that is at most cap). */

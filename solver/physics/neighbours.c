@@ -9,22 +9,28 @@
 enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
 				  size_t max_per, struct neighbours **out)
 {
+	return neighbours_create_cells(box, cutoff, cutoff, capacity, max_per, out);
+}
+
+enum mps_status neighbours_create_cells(const struct box *box, double cutoff, double cell,
+					size_t capacity, size_t max_per, struct neighbours **out)
+{
+	/* Periodic directions span three cut-offs, so that each image is seen once. */
+	if ((box->periodic_x && floor(box->lx / cutoff) < 3) ||
+	    (box->periodic_y && floor(box->ly / cutoff) < 3))
+		return MPS_ERR_INPUT;
 	struct neighbours *nb = calloc(1, sizeof *nb);
 	if (!nb)
 		return MPS_ERR_SYSTEM;
 	nb->box = *box;
 	nb->cutoff = cutoff;
-	nb->ncx = (int)floor(box->lx / cutoff);
-	nb->ncy = (int)floor(box->ly / cutoff);
+	cell = fmin(cell, cutoff);
+	nb->ncx = (int)floor(box->lx / cell);
+	nb->ncy = (int)floor(box->ly / cell);
 	if (nb->ncx < 1)
 		nb->ncx = 1;
 	if (nb->ncy < 1)
 		nb->ncy = 1;
-	/* Periodic directions need three cells for the 3x3 scan to see each image once. */
-	if ((box->periodic_x && nb->ncx < 3) || (box->periodic_y && nb->ncy < 3)) {
-		free(nb);
-		return MPS_ERR_INPUT;
-	}
 	nb->cell = fmax(box->lx / nb->ncx, box->ly / nb->ncy);
 	nb->capacity = capacity;
 	nb->max_per = max_per;
@@ -77,6 +83,38 @@ static int cell_coord(double v, double v0, double cellw, int n, int periodic)
 static double cell_w(const struct neighbours *nb, int axis)
 {
 	return axis == 0 ? nb->box.lx / nb->ncx : nb->box.ly / nb->ncy;
+}
+
+/* The cells a scan `rings` cells either side of cell c visits along an axis of n cells:
+ * up to three runs [lo[k], hi[k]], in the order of the offsets -rings .. rings (a periodic
+ * axis wraps, each cell once where 2 rings + 1 would exceed n); returns how many. */
+static int axis_runs(int c, int rings, int n, int periodic, int lo[3], int hi[3])
+{
+	int a = c - rings, b = c + rings, k = 0;
+	if (!periodic) {
+		lo[0] = a < 0 ? 0 : a, hi[0] = b >= n ? n - 1 : b;
+		return 1;
+	}
+	if (b - a + 1 >= n)
+		a = c - (n - 1) / 2, b = a + n - 1;
+	if (a < 0)
+		lo[k] = a + n, hi[k++] = n - 1, a = 0;
+	lo[k] = a, hi[k++] = b >= n ? n - 1 : b;
+	if (b >= n)
+		lo[k] = 0, hi[k++] = b - n;
+	return k;
+}
+
+/* Cells to scan either side for a radius: the fewest whose width covers it (one where
+ * cells are no smaller than the cut-off). */
+static int rings_for(double radius, double width)
+{
+	int r = (int)ceil(radius / width);
+	if (r < 1)
+		r = 1;
+	while ((double)r * width < radius)
+		r++;
+	return r;
 }
 
 /* cell_of[] for every slot (UINT32_MAX for ghosts) and cell_start[] as the start of each
@@ -140,10 +178,10 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 		nb->cell_x[q] = p->x[j], nb->cell_y[q] = p->y[j];
 	}
 
-	const double rc2 = nb->cutoff * nb->cutoff, ri2 = nb->inner_cutoff * nb->inner_cutoff;
+	const double ri2 = nb->inner_cutoff * nb->inner_cutoff;
 	const uint32_t max_per = (uint32_t)nb->max_per;
 	const int px = nb->box.periodic_x, py = nb->box.periodic_y, ncx = nb->ncx, ncy = nb->ncy;
-	const double lx = nb->box.lx, ly = nb->box.ly;
+	const double lx = nb->box.lx, ly = nb->box.ly, wx = cell_w(nb, 0), wy = cell_w(nb, 1);
 	const uint32_t *cs = nb->cell_start, *items = nb->cell_items;
 	const double *sx = nb->cell_x, *sy = nb->cell_y;
 	long overflow = -1;
@@ -151,23 +189,20 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 	for (size_t i = 0; i < p->count; i++) {
 		uint32_t c = nb->cell_of[i];
 		uint32_t k = 0, in = 0; /* all partners, inner ones (written from the front) */
-		const double rci2 = nb->reach ? nb->reach[i] * nb->reach[i] : rc2;
+		const double rci = nb->reach ? nb->reach[i] : nb->cutoff, rci2 = rci * rci;
 		if (c != UINT32_MAX) {
 			int cx = (int)(c % (uint32_t)ncx), cy = (int)(c / (uint32_t)ncx);
 			uint32_t *li = nb->list + i * nb->max_per;
 			const double xi = p->x[i], yi = p->y[i];
-			for (int oy = -1; oy <= 1; oy++) {
-				int yy = cy + oy;
-				if (py)
-					yy = (yy + ncy) % ncy;
-				else if (yy < 0 || yy >= ncy)
-					continue;
-				/* the row's cells cx-1 .. cx+1 are one run of items, unless a periodic
-				 * x wraps (then one run per cell) */
-				int wrap = px && (cx == 0 || cx == ncx - 1);
-				int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < ncx ? cx + 1 : ncx - 1;
-				for (int seg = wrap ? -1 : 0; seg <= (wrap ? 1 : 0); seg++) {
-					int a = wrap ? (cx + seg + ncx) % ncx : x0, b = wrap ? a : x1;
+			/* rows, and in each row the cells' runs of items (one run unless a
+			 * periodic x wraps) */
+			int ylo[3], yhi[3], xlo[3], xhi[3];
+			const int ny = axis_runs(cy, rings_for(rci, wy), ncy, py, ylo, yhi);
+			const int nx = axis_runs(cx, rings_for(rci, wx), ncx, px, xlo, xhi);
+			for (int ry = 0; ry < ny; ry++)
+			for (int yy = ylo[ry]; yy <= yhi[ry]; yy++) {
+				for (int seg = 0; seg < nx; seg++) {
+					int a = xlo[seg], b = xhi[seg];
 					uint32_t row = (uint32_t)yy * (uint32_t)ncx;
 					for (uint32_t q = cs[row + (uint32_t)a]; q < cs[row + (uint32_t)b + 1]; q++) {
 						double dx = sx[q] - xi, dy = sy[q] - yi;
@@ -222,18 +257,13 @@ size_t neighbours_query(const struct neighbours *nb, const struct particles *p, 
 	int cy = cell_coord(y, nb->box.y0, wy, nb->ncy, nb->box.periodic_y);
 	size_t k = 0;
 	double r2 = radius * radius;
-	for (int oy = -1; oy <= 1; oy++) {
-		int yy = cy + oy;
-		if (nb->box.periodic_y)
-			yy = (yy + nb->ncy) % nb->ncy;
-		else if (yy < 0 || yy >= nb->ncy)
-			continue;
-		for (int ox = -1; ox <= 1; ox++) {
-			int xx = cx + ox;
-			if (nb->box.periodic_x)
-				xx = (xx + nb->ncx) % nb->ncx;
-			else if (xx < 0 || xx >= nb->ncx)
-				continue;
+	int ylo[3], yhi[3], xlo[3], xhi[3];
+	const int ny = axis_runs(cy, rings_for(radius, wy), nb->ncy, nb->box.periodic_y, ylo, yhi);
+	const int nx = axis_runs(cx, rings_for(radius, wx), nb->ncx, nb->box.periodic_x, xlo, xhi);
+	for (int ry = 0; ry < ny; ry++)
+	for (int yy = ylo[ry]; yy <= yhi[ry]; yy++) {
+		for (int rx = 0; rx < nx; rx++)
+		for (int xx = xlo[rx]; xx <= xhi[rx]; xx++) {
 			uint32_t cc = (uint32_t)yy * (uint32_t)nb->ncx + (uint32_t)xx;
 			for (uint32_t s = nb->cell_start[cc]; s < nb->cell_start[cc + 1]; s++) {
 				uint32_t j = nb->cell_items[s];

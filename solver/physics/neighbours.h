@@ -1,6 +1,8 @@
 /* neighbours.h - cell grid, per-particle neighbour lists and the pair loop over them.
  *
- * Step 0 of docs/method.md: a bucket grid with cells no smaller than the cut-off, then for
+ * Step 0 of docs/method.md: a bucket grid with cells no smaller than the cut-off (or with
+ * particles of several sizes about the finest reach, each particle scanning the cells its
+ * own reach covers), then for
  * every active (non-ghost) particle the list of active particles within the cut-off
  * (re_max plus a skin, so that lists built at r^n serve the operators at r*). Lists are
  * stored in fixed slots of max_per entries per particle; a particle with more neighbours is
@@ -54,7 +56,7 @@ static inline void box_sep(const struct box *b, double dx, double dy, double *ox
 struct neighbours {
 	struct box box;
 	double cutoff;       /* m */
-	double cell;         /* m, cell side >= cutoff */
+	double cell;         /* m, cell side: >= cutoff, or smaller (neighbours_create_cells) */
 	int ncx, ncy;        /* cells per direction */
 	size_t capacity;     /* particles */
 	size_t max_per;      /* list slots per particle */
@@ -73,6 +75,13 @@ struct neighbours {
 
 enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
 				  size_t max_per, struct neighbours **out) MPS_MUST_CHECK;
+/* The same with cells of side `cell` (at most the cut-off; at least where the box is
+ * shorter): particles of several sizes, whose short reaches (neighbours_set_reach) then
+ * scan the cells their reach covers instead of three cut-offs square. MPS_ERR_INPUT where a
+ * periodic direction spans fewer than three cut-offs. */
+enum mps_status neighbours_create_cells(const struct box *box, double cutoff, double cell,
+					size_t capacity, size_t max_per,
+					struct neighbours **out) MPS_MUST_CHECK;
 void neighbours_destroy(struct neighbours **nb);
 
 /* Lists built from now on put partners within inner_cutoff first; an operator radius up to

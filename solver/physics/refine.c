@@ -70,6 +70,74 @@ static enum mps_status split_all(const struct geometry *g, struct particles *p, 
 	return MPS_OK;
 }
 
+/* Four particles of one level into one, where they lie (the minimum image about the
+ * first, so a group across a period merges there; the result wrapped back). */
+static void merge_four(const struct box *box, const struct neighbours *nb, struct particles *p,
+		       size_t idx[4], int64_t *next_id, uint8_t *touched)
+{
+	for (int c = 1; c < 4; c++) {
+		double ox, oy;
+		neighbours_separation(nb, p->x[idx[c]] - p->x[idx[0]], p->y[idx[c]] - p->y[idx[0]],
+				      &ox, &oy);
+		p->x[idx[c]] = p->x[idx[0]] + ox, p->y[idx[c]] = p->y[idx[0]] + oy;
+	}
+	mr_merge(p, idx, 4, next_id);
+	if (touched)
+		touched[idx[0]] = 1;
+	if (box->periodic_x)
+		p->x[idx[0]] -= box->lx * floor((p->x[idx[0]] - box->x0) / box->lx);
+	if (box->periodic_y)
+		p->y[idx[0]] -= box->ly * floor((p->y[idx[0]] - box->y0) / box->ly);
+}
+
+/* The strays of level k + 1 the cells left (a lattice strained or turned out of the
+ * axis-aligned blocks: a cell of three, or five less the four merged) and farther than 2 h
+ * outside zone k + 1 (so that its cell, of side h, lies wholly beyond the candidates' h/2:
+ * a block the cells can still merge is never taken apart): each, in the cells' order, merges with the three nearest others left
+ * within 1.5 h (of equal distances the earlier in that order): a block strained across
+ * the cells, never particles from afar (whose centre could fall on a coarser particle). cand[0 .. m) holds the
+ * candidates, some merged by now; O(m^2) over those left, a few hundred at most. */
+static void merge_strays(const struct geometry *g, const struct neighbours *nb, int k,
+			 struct particles *p, struct candidate *cand, size_t m, int64_t *next_id,
+			 uint8_t *touched, size_t *merges)
+{
+	const double h = g->dx / (double)(1 << k), reach2 = 2.25 * h * h;
+	size_t left = 0;
+	for (size_t s = 0; s < m; s++) /* a merge leaves a coarser particle and ghosts */
+		if (p->type[cand[s].slot] == MPS_FLUID && refine_level(p->l[cand[s].slot], g->dx) == k + 1)
+			cand[left++] = cand[s];
+	for (size_t s = 0; s < left; s++) {
+		const size_t i = cand[s].slot;
+		if (p->type[i] != MPS_FLUID || refine_level(p->l[i], g->dx) != k + 1 ||
+		    inside(g->zone[k], p->x[i], p->y[i], 2.0 * h))
+			continue;
+		size_t idx[4] = {i, 0, 0, 0};
+		double d2[4] = {0.0, HUGE_VAL, HUGE_VAL, HUGE_VAL};
+		for (size_t t = 0; t < left; t++) {
+			const size_t j = cand[t].slot;
+			if (j == i || p->type[j] != MPS_FLUID || refine_level(p->l[j], g->dx) != k + 1)
+				continue;
+			double ox, oy;
+			neighbours_separation(nb, p->x[j] - p->x[i], p->y[j] - p->y[i], &ox, &oy);
+			const double r2 = ox * ox + oy * oy;
+			if (r2 > reach2)
+				continue;
+			int c = 1; /* into the three nearest, in order; an earlier one wins a tie */
+			while (c <= 3 && r2 >= d2[c])
+				c++;
+			if (c > 3)
+				continue;
+			for (int e = 3; e > c; e--)
+				d2[e] = d2[e - 1], idx[e] = idx[e - 1];
+			d2[c] = r2, idx[c] = j;
+		}
+		if (d2[3] <= reach2) {
+			merge_four(&nb->box, nb, p, idx, next_id, touched);
+			(*merges)++;
+		}
+	}
+}
+
 static enum mps_status merge_level(const struct geometry *g, double cx, double cy,
 				   const struct neighbours *nb, int k, struct particles *p,
 				   struct candidate *cand, int64_t *next_id, uint8_t *touched,
@@ -104,26 +172,13 @@ static enum mps_status merge_level(const struct geometry *g, double cx, double c
 				near &= cand[s + (size_t)c].d2 <= h * h;
 			}
 			if (near) {
-				/* the minimum image about the first, so a block across a period merges
-				 * where it lies */
-				for (int c = 1; c < 4; c++) {
-					double ox, oy;
-					neighbours_separation(nb, p->x[idx[c]] - p->x[idx[0]],
-							      p->y[idx[c]] - p->y[idx[0]], &ox, &oy);
-					p->x[idx[c]] = p->x[idx[0]] + ox, p->y[idx[c]] = p->y[idx[0]] + oy;
-				}
-				mr_merge(p, idx, 4, next_id);
-				if (touched)
-					touched[idx[0]] = 1;
-				if (box->periodic_x)
-					p->x[idx[0]] -= box->lx * floor((p->x[idx[0]] - box->x0) / box->lx);
-				if (box->periodic_y)
-					p->y[idx[0]] -= box->ly * floor((p->y[idx[0]] - box->y0) / box->ly);
+				merge_four(box, nb, p, idx, next_id, touched);
 				(*merges)++;
 			}
 		}
 		s = e;
 	}
+	merge_strays(g, nb, k, p, cand, m, next_id, touched, merges);
 	return MPS_OK;
 }
 

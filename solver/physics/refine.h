@@ -11,7 +11,10 @@
  * its centre into one, at their volume-weighted centre, if they lie within l_k of it. A
  * half-open square of side 2 h holds exactly four nodes of an axis-aligned lattice of
  * spacing h whatever its offset, so a lattice carried out of the zone is merged block by
- * block, each block's centre a node of the coarser lattice carried with it.
+ * block, each block's centre a node of the coarser lattice carried with it. Strays (a
+ * lattice strained or turned in the wake leaves cells of three): a candidate the cells left
+ * farther than 2 l_k outside merges with the three nearest left within 1.5 l_k; one without
+ * them stays, a particle of level k + 1 among level k's.
  * The three slots a split needs are ghosts, lowest slot first (a merge's leftovers, the
  * ghost pool); none left is MPS_ERR_CAPACITY. Serial, in slot and cell order: the same
  * result whatever the thread count, and a restart repeats it. */

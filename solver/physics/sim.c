@@ -139,7 +139,12 @@ static enum mps_status solver_parts_create(struct sim *s, struct report *rep)
 	const size_t cap = s->p->capacity;
 	const double cutoff = dom->re_max + SKIN_OVER_DX * dx;
 	const size_t slots = list_slots(cutoff / slots_dx(&dom->geo));
-	enum mps_status rc = neighbours_create(&dom->box, cutoff, cap, slots, &s->nb);
+	/* with zones, cells of the finest level's reach (sizes_reach: (k + 1/2) l there, the
+	 * cut-off over 2^levels), each list scanning the cells of its own reach: on the square
+	 * at D/dx 25 / 12.5 / 6.25 the search over three cut-offs square took 3 times a uniform
+	 * particle's (docs/benchmarks.md, "Variable resolution") */
+	const double cell = cutoff / (double)(1 << dom->geo.levels);
+	enum mps_status rc = neighbours_create_cells(&dom->box, cutoff, cell, cap, slots, &s->nb);
 	if (rc == MPS_ERR_INPUT)
 		return report_fail(rep, rc,
 				   "%s: geometry: a periodic direction must span at least three "

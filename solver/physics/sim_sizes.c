@@ -83,8 +83,7 @@ void sizes_mixed_viscosity(const struct domain *dom, const struct particles *p,
 	const double dt = w->dt, gx = cfg->body_force_x;
 	const struct mr_sizes sl = mixed_of(dom, p, w, dom->re_l);
 	double *lap_u = w->grad_px, *lap_v = w->grad_py; /* free until Step 9 */
-	mr_laplacian(p, nb, &sl, fluid_over_active, p->u, lap_u);
-	mr_laplacian(p, nb, &sl, fluid_over_active, p->v, lap_v);
+	mr_laplacian2(p, nb, &sl, fluid_over_active, p->u, p->v, lap_u, lap_v);
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID || !w->mixed[i] || p->out[i])
