@@ -496,17 +496,66 @@ static void strays_merge(void)
 	sim_destroy(&s);
 }
 
+/* The stray check (refine.h refine_stray_beyond, Step 13): a box with two zones (D/dx 20 /
+ * 40 / 80), one particle of the finest level moved outside zone 1, half-way between coarse
+ * nodes; the next step stops with MPS_ERR_NUMERICAL naming the refinement, the particle's id
+ * and zone 1. The same box untouched steps without it. */
+static void stray_check(void)
+{
+	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1",
+			      "geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",
+			      "geometry.x_boundary=periodic", "geometry.y_boundary=periodic",
+			      "flow.u=1e-3", "flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0",
+			      "time.dt=0.15625", "time.t_end=1000", "resolution.levels=2",
+			      "resolution.transition_over_dx=3.1",
+			      "resolution.zone1_x0_over_d=-0.28", "resolution.zone1_x1_over_d=0.28",
+			      "resolution.zone1_y0_over_d=-0.28", "resolution.zone1_y1_over_d=0.28",
+			      "resolution.zone2_x0_over_d=-0.1", "resolution.zone2_x1_over_d=0.1",
+			      "resolution.zone2_y0_over_d=-0.1", "resolution.zone2_y1_over_d=0.1", NULL};
+	struct config c;
+	test_config(&c, sets);
+	for (int moved = 0; moved < 2; moved++) {
+		struct sim *s = NULL;
+		struct report rep = report_to(NULL);
+		CHECK(sim_create(&c, &s, &rep) == MPS_OK, "stray check sim_create: %s", rep.last);
+		if (!s)
+			return;
+		struct particles *p = s->p;
+		const struct geometry *g = &s->dom.geo;
+		int64_t id = -1;
+		for (size_t i = 0; i < p->count && moved && id < 0; i++) {
+			if (p->type[i] != MPS_FLUID || refine_level(p->l[i], g->dx) != 2)
+				continue;
+			p->x[i] = c.centre_x + 0.4 * c.d + 0.5 * g->dx * (2.0 * g->offset), id = p->id[i];
+			p->y[i] = c.centre_y + 0.4 * c.d + 0.5 * g->dx * (2.0 * g->offset);
+		}
+		enum mps_status rc = sim_step(s, &rep);
+		char want[64];
+		snprintf(want, sizeof want, "fluid particle id %lld of D/dx 80 left zone 1", (long long)id);
+		if (moved) {
+			printf("stray check: %s\n", rep.last);
+			CHECK(rc == MPS_ERR_NUMERICAL && strstr(rep.last, "refinement") &&
+			      strstr(rep.last, want), "stray check: status %d, '%s'", (int)rc, rep.last);
+		} else {
+			CHECK(rc == MPS_OK, "stray check, untouched box: status %d, %s", (int)rc, rep.last);
+		}
+		sim_destroy(&s);
+	}
+}
+
 int main(int argc, char **argv)
 {
 	if (argc > 1 && !strcmp(argv[1], "patch")) { /* the multi-size flows alone */
 		uniform_through_zone();
 		strays_merge();
+		stray_check();
 		taylor_green_patch();
 		poiseuille_zone();
 		return unit_report();
 	}
 	uniform_through_zone();
 	strays_merge();
+	stray_check();
 	taylor_green_patch();
 	poiseuille();
 	poiseuille_zone();

@@ -2,6 +2,7 @@
 #include "physics/refine.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include "physics/multires.h"
 
@@ -200,4 +201,16 @@ enum mps_status refine_update(const struct geometry *g, double centre_x, double 
 				 &counts->merges);
 	free(cand);
 	return rc;
+}
+
+size_t refine_stray_beyond(const struct geometry *g, const struct particles *p)
+{
+	for (size_t i = 0; i < p->count; i++) {
+		if (p->type[i] != MPS_FLUID)
+			continue;
+		const int k = refine_level(p->l[i], g->dx);
+		if (k >= 2 && !inside(g->zone[k - 2], p->x[i], p->y[i], 0.0))
+			return i;
+	}
+	return SIZE_MAX;
 }

@@ -50,4 +50,10 @@ enum mps_status refine_update(const struct geometry *g, double centre_x, double 
 			      const struct neighbours *nb, struct particles *p, int64_t *next_id,
 			      uint8_t *touched, struct refine_counts *counts) MPS_MUST_CHECK;
 
+/* A stray two levels finer than the level outside its zones: the first fluid particle (in
+ * slot order) of level k >= 2 outside zone k - 1 (snapped box), whose neighbours there are of
+ * level k - 2 (a size ratio of 4: the operators of docs/method.md 10 take ratio 2 only, and
+ * the square's wake at Re = 200 blew up within 20 steps of one). SIZE_MAX if none. */
+size_t refine_stray_beyond(const struct geometry *g, const struct particles *p);
+
 #endif

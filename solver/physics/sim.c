@@ -10,6 +10,7 @@
 #include "physics/sim.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -782,6 +783,20 @@ static enum mps_status check_and_measure(const struct domain *dom, const struct 
 	d->p_mean = ndc ? sp / (double)ndc : 0.0;
 	d->div_max = dmax;
 	d->cfl = stepping_dt(&dom->steps, step) * (sized ? cmax : umax / dom->geo.dx);
+	const size_t stray = sized ? refine_stray_beyond(&dom->geo, p) : SIZE_MAX;
+	if (stray != SIZE_MAX) {
+		const double D = c->d;
+		return report_fail(rep, MPS_ERR_NUMERICAL,
+				   "step %ld: refinement: fluid particle id %lld of D/dx %g left zone "
+				   "%d at (x, y) = (%.4g, %.4g) D from the body's centre without merging "
+				   "(a stray, docs/method.md 10.7): it would meet particles four times "
+				   "its size, which the operators do not take; widen zone %d where the "
+				   "flow carries the finest particles",
+				   step, (long long)p->id[stray], D / p->l[stray],
+				   refine_level(p->l[stray], dom->geo.dx) - 1,
+				   (p->x[stray] - c->centre_x) / D, (p->y[stray] - c->centre_y) / D,
+				   refine_level(p->l[stray], dom->geo.dx) - 1);
+	}
 	long escape_limit = boundary_escape_limit(dom);
 	if (ctr->escapes_total > escape_limit) /* naming the last particle that entered a wall */
 		return report_fail(rep, MPS_ERR_NUMERICAL,
