@@ -455,7 +455,8 @@ static void strays_merge(void)
 		v0 += a, mx0 += a * p->u[i], my0 += a * p->v[i];
 	}
 	struct refine_counts rc;
-	CHECK(refine_update(g, c.centre_x, c.centre_y, s->nb, p, &s->counters.next_id, NULL, &rc) ==
+	CHECK(refine_update(g, c.centre_x, c.centre_y, s->nb, s->dom.re_max / g->dx, p,
+			    &s->counters.next_id, NULL, &rc) ==
 	      MPS_OK, "strays: refine_update");
 	double v1 = 0.0, mx1 = 0.0, my1 = 0.0;
 	size_t left = 0, far = 0, wrong = 0;
@@ -496,11 +497,14 @@ static void strays_merge(void)
 	sim_destroy(&s);
 }
 
-/* The stray check (refine.h refine_stray_beyond, Step 13): a box with two zones (D/dx 20 /
- * 40 / 80), one particle of the finest level moved outside zone 1, half-way between coarse
- * nodes; the next step stops with MPS_ERR_NUMERICAL naming the refinement, the particle's id
- * and zone 1. The same box untouched steps without it. */
-static void stray_check(void)
+/* Strays two levels finer (refine.h, sim_sizes.h far_pair): a box with two zones (D/dx 20
+ * / 40 / 80), one particle of the finest level moved outside zone 1, half-way between coarse
+ * nodes. (a) Stepped as it is, the step stops at once with MPS_ERR_NUMERICAL naming the
+ * refinement and the moved particle, four times finer than its neighbour. (b) After one
+ * refine_update, the buffer: no particle of level 0 within the pair radius k_max (l_2 +
+ * l_0)/2 + l_0/2 of any level-2 particle (all pairs), the fluid's volume and momentum to
+ * 1e-12 of theirs, and the next step runs. */
+static void stray_buffer(void)
 {
 	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1",
 			      "geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",
@@ -514,31 +518,65 @@ static void stray_check(void)
 			      "resolution.zone2_y0_over_d=-0.1", "resolution.zone2_y1_over_d=0.1", NULL};
 	struct config c;
 	test_config(&c, sets);
-	for (int moved = 0; moved < 2; moved++) {
+	for (int buffered = 0; buffered < 2; buffered++) {
 		struct sim *s = NULL;
 		struct report rep = report_to(NULL);
-		CHECK(sim_create(&c, &s, &rep) == MPS_OK, "stray check sim_create: %s", rep.last);
+		CHECK(sim_create(&c, &s, &rep) == MPS_OK, "stray sim_create: %s", rep.last);
 		if (!s)
 			return;
 		struct particles *p = s->p;
 		const struct geometry *g = &s->dom.geo;
+		const double kmax = s->dom.re_max / g->dx, L = c.length;
 		int64_t id = -1;
-		for (size_t i = 0; i < p->count && moved && id < 0; i++) {
+		for (size_t i = 0; i < p->count && id < 0; i++) {
 			if (p->type[i] != MPS_FLUID || refine_level(p->l[i], g->dx) != 2)
 				continue;
-			p->x[i] = c.centre_x + 0.4 * c.d + 0.5 * g->dx * (2.0 * g->offset), id = p->id[i];
-			p->y[i] = c.centre_y + 0.4 * c.d + 0.5 * g->dx * (2.0 * g->offset);
+			p->x[i] = c.centre_x + 0.4 * c.d + g->dx * g->offset, id = p->id[i];
+			p->y[i] = c.centre_y + 0.4 * c.d + g->dx * g->offset;
 		}
-		enum mps_status rc = sim_step(s, &rep);
-		char want[64];
-		snprintf(want, sizeof want, "fluid particle id %lld of D/dx 80 left zone 1", (long long)id);
-		if (moved) {
-			printf("stray check: %s\n", rep.last);
+		if (!buffered) {
+			enum mps_status rc = sim_step(s, &rep);
+			char want[64];
+			snprintf(want, sizeof want, "meets id %lld of D/dx 80", (long long)id);
+			printf("stray without its buffer: %s\n", rep.last);
 			CHECK(rc == MPS_ERR_NUMERICAL && strstr(rep.last, "refinement") &&
-			      strstr(rep.last, want), "stray check: status %d, '%s'", (int)rc, rep.last);
-		} else {
-			CHECK(rc == MPS_OK, "stray check, untouched box: status %d, %s", (int)rc, rep.last);
+			      strstr(rep.last, want), "stray: status %d, '%s'", (int)rc, rep.last);
+			sim_destroy(&s);
+			continue;
 		}
+		double v0 = 0.0, m0 = 0.0, v1 = 0.0, m1 = 0.0;
+		for (size_t i = 0; i < p->count; i++)
+			if (p->type[i] == MPS_FLUID)
+				v0 += p->l[i] * p->l[i], m0 += p->l[i] * p->l[i] * p->u[i];
+		struct refine_counts rc;
+		CHECK(refine_update(g, c.centre_x, c.centre_y, s->nb, kmax, p, &s->counters.next_id,
+				    NULL, &rc) == MPS_OK, "stray: refine_update");
+		size_t close = 0;
+		for (size_t i = 0; i < p->count; i++) {
+			if (p->type[i] != MPS_FLUID)
+				continue;
+			v1 += p->l[i] * p->l[i], m1 += p->l[i] * p->l[i] * p->u[i];
+			if (refine_level(p->l[i], g->dx) != 2)
+				continue;
+			for (size_t j = 0; j < p->count; j++) {
+				if (p->type[j] != MPS_FLUID || refine_level(p->l[j], g->dx) != 0)
+					continue;
+				double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i];
+				dx -= L * nearbyint(dx / L), dy -= L * nearbyint(dy / L);
+				const double r = kmax * 0.5 * (p->l[i] + p->l[j]) + 0.5 * p->l[j];
+				close += dx * dx + dy * dy < r * r;
+			}
+		}
+		enum mps_status st = sim_step(s, &rep);
+		printf("stray buffered: %zu coarse particles split around it, %zu level-0 particles "
+		       "left within a pair radius of level 2, volume %+.1e, momentum %+.1e; the "
+		       "next step: %s\n", rc.buffered, close, v1 / v0 - 1.0, m1 / m0 - 1.0,
+		       st == MPS_OK ? "ran" : rep.last);
+		CHECK(rc.buffered > 0 && close == 0, "stray buffer: %zu split, %zu close", rc.buffered,
+		      close);
+		CHECK(fabs(v1 / v0 - 1.0) <= 1e-12 && fabs(m1 / m0 - 1.0) <= 1e-12,
+		      "stray buffer: volume %+.2e, momentum %+.2e", v1 / v0 - 1.0, m1 / m0 - 1.0);
+		CHECK(st == MPS_OK, "stray buffer: the next step: %s", rep.last);
 		sim_destroy(&s);
 	}
 }
@@ -548,14 +586,14 @@ int main(int argc, char **argv)
 	if (argc > 1 && !strcmp(argv[1], "patch")) { /* the multi-size flows alone */
 		uniform_through_zone();
 		strays_merge();
-		stray_check();
+		stray_buffer();
 		taylor_green_patch();
 		poiseuille_zone();
 		return unit_report();
 	}
 	uniform_through_zone();
 	strays_merge();
-	stray_check();
+	stray_buffer();
 	taylor_green_patch();
 	poiseuille();
 	poiseuille_zone();

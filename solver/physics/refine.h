@@ -30,6 +30,7 @@
 
 struct refine_counts {
 	size_t splits, merges;
+	size_t buffered; /* of the splits, those around strays */
 };
 
 /* The level of a spacing l against the coarsest spacing dx (0 .. 2). */
@@ -42,18 +43,22 @@ static inline int refine_level(double l, double dx)
 }
 
 /* One pass of splits, then merges, after the step's positions are final. centre_x,
- * centre_y: the lattice's origin (the body's centre); nb: its box for the periodic wrap
- * (the lists are not used); touched (NULL or a byte per slot): set to 1 at every slot a
- * split or merge wrote (their number density is the parent's or the first's until the
- * next step computes it: the step's checks pass them over). */
+ * centre_y: the lattice's origin (the body's centre); nb: its box for the periodic wrap and
+ * its cell grid (of the step's start) for the search around strays; k_max: the largest
+ * operator radius over the spacing (a pair's radius k_max (l_i + l_j)/2); touched (NULL or
+ * a byte per slot): set to 1 at every slot a split or merge wrote (their number density is
+ * the parent's or the first's until the next step computes it: the step's checks pass them
+ * over).
+ * Strays two levels finer than their surroundings: a particle of level k >= 2 that the
+ * merges left beside level k - 2 (outside zone k - 1, or near its edge) would meet
+ * particles four times its size, which the operators do not take (the square's wake blew
+ * up within 20 steps of one). So every particle of level k - 2 within k_max (l_k +
+ * l_{k-2})/2 + l_{k-2} of it splits into level k - 1, and no particle of level k - 1 within
+ * one l_{k-2} more merges: a buffer of the middle level goes with the stray until it merges
+ * or leaves the domain. MPS_ERR_CAPACITY without free slots; MPS_ERR_SYSTEM out of memory. */
 enum mps_status refine_update(const struct geometry *g, double centre_x, double centre_y,
-			      const struct neighbours *nb, struct particles *p, int64_t *next_id,
-			      uint8_t *touched, struct refine_counts *counts) MPS_MUST_CHECK;
-
-/* A stray two levels finer than the level outside its zones: the first fluid particle (in
- * slot order) of level k >= 2 outside zone k - 1 (snapped box), whose neighbours there are of
- * level k - 2 (a size ratio of 4: the operators of docs/method.md 10 take ratio 2 only, and
- * the square's wake at Re = 200 blew up within 20 steps of one). SIZE_MAX if none. */
-size_t refine_stray_beyond(const struct geometry *g, const struct particles *p);
+			      const struct neighbours *nb, double k_max, struct particles *p,
+			      int64_t *next_id, uint8_t *touched,
+			      struct refine_counts *counts) MPS_MUST_CHECK;
 
 #endif

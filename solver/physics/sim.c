@@ -783,20 +783,6 @@ static enum mps_status check_and_measure(const struct domain *dom, const struct 
 	d->p_mean = ndc ? sp / (double)ndc : 0.0;
 	d->div_max = dmax;
 	d->cfl = stepping_dt(&dom->steps, step) * (sized ? cmax : umax / dom->geo.dx);
-	const size_t stray = sized ? refine_stray_beyond(&dom->geo, p) : SIZE_MAX;
-	if (stray != SIZE_MAX) {
-		const double D = c->d;
-		return report_fail(rep, MPS_ERR_NUMERICAL,
-				   "step %ld: refinement: fluid particle id %lld of D/dx %g left zone "
-				   "%d at (x, y) = (%.4g, %.4g) D from the body's centre without merging "
-				   "(a stray, docs/method.md 10.7): it would meet particles four times "
-				   "its size, which the operators do not take; widen zone %d where the "
-				   "flow carries the finest particles",
-				   step, (long long)p->id[stray], D / p->l[stray],
-				   refine_level(p->l[stray], dom->geo.dx) - 1,
-				   (p->x[stray] - c->centre_x) / D, (p->y[stray] - c->centre_y) / D,
-				   refine_level(p->l[stray], dom->geo.dx) - 1);
-	}
 	long escape_limit = boundary_escape_limit(dom);
 	if (ctr->escapes_total > escape_limit) /* naming the last particle that entered a wall */
 		return report_fail(rep, MPS_ERR_NUMERICAL,
@@ -841,8 +827,22 @@ enum mps_status sim_step(struct sim *s, struct report *rep)
 	const int sized = dom->geo.levels > 0;
 	if ((rc = find_neighbours(dom, p, nb, ctr->step, w, rep)) != MPS_OK) /* Step 0 */
 		return rc;
-	if (sized)
+	if (sized) {
 		sizes_prepare(dom, p, nb, w);
+		if (w->far_pair[0] != SIZE_MAX) {
+			const size_t i = w->far_pair[0], j = w->far_pair[1];
+			const double D = dom->cfg.d;
+			return report_fail(rep, MPS_ERR_NUMERICAL,
+					   "step %ld: refinement: fluid particle id %lld of D/dx %g at "
+					   "(x, y) = (%.4g, %.4g) D from the body's centre meets id %lld "
+					   "of D/dx %g, four times finer, which the operators do not "
+					   "take (a stray without its buffer, docs/method.md 10.7)",
+					   step, (long long)p->id[i], D / p->l[i],
+					   (p->x[i] - dom->cfg.centre_x) / D,
+					   (p->y[i] - dom->cfg.centre_y) / D, (long long)p->id[j],
+					   D / p->l[j]);
+		}
+	}
 	phase_time(&mark, &d->t_neighbours);
 	boundary_wall_velocities(dom, p, nb, w->wall_u, w->wall_v); /* Step 1 */
 	if (dom->cfg.ppe_ecs)
@@ -871,8 +871,9 @@ enum mps_status sim_step(struct sim *s, struct report *rep)
 	d->escapes = s->events.escapes, d->refills = s->events.refills;
 	if (sized) { /* refinement and coarsening at the zone edges */
 		struct refine_counts rf;
-		rc = refine_update(&dom->geo, dom->cfg.centre_x, dom->cfg.centre_y, nb, p,
-				   &ctr->next_id, w->mixed, &rf); /* the checks pass over them */
+		rc = refine_update(&dom->geo, dom->cfg.centre_x, dom->cfg.centre_y, nb,
+				   dom->re_max / dom->geo.dx, p, &ctr->next_id, w->mixed,
+				   &rf); /* the checks pass over them */
 		if (rc == MPS_ERR_CAPACITY)
 			return report_fail(rep, rc, "step %ld: no free slot for a split particle's "
 					   "children (capacity %zu particles)", step, p->capacity);

@@ -69,6 +69,9 @@ struct workspace {
 	double *re_n_at, *re_g_at;   /* m: the density's and gradient's radius per particle */
 	double *reach;               /* m: each neighbour list's reach (sizes_reach) */
 	double *row_factor;          /* the PPE row's scale R_i */
+	size_t far_pair[2];          /* sizes_prepare: the first particle with a partner four
+					times finer within their pair radius, and that partner
+					(SIZE_MAX: none) */
 };
 
 struct sim {

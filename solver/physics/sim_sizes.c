@@ -2,6 +2,7 @@
 #include "physics/sim_sizes.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -54,7 +55,8 @@ void sizes_prepare(const struct domain *dom, const struct particles *p,
 		   const struct neighbours *nb, struct workspace *w)
 {
 	const double dx = dom->geo.dx, kmax = dom->re_max / dx;
-#pragma omp parallel for schedule(static)
+	size_t far = SIZE_MAX; /* the first slot with a partner four times finer */
+#pragma omp parallel for schedule(static) reduction(min : far)
 	for (size_t i = 0; i < p->count; i++) {
 		w->mixed[i] = 0;
 		const double a = p->l[i] / dx;
@@ -68,10 +70,23 @@ void sizes_prepare(const struct domain *dom, const struct particles *p,
 		NEIGHBOURS_PAIRS(q, nb, p, i, nb->cutoff, p->l[q.j] != p->l[i])
 		{
 			const double r = kmax * 0.5 * (p->l[i] + p->l[q.j]) + 0.5 * p->l[i];
-			if (q.r2 < r * r) {
+			if (q.r2 < r * r)
 				w->mixed[i] = 1;
-				break;
-			}
+			/* the coarse side's list reaches the pair (the fine side's may not) */
+			if (p->l[q.j] < 0.3 * p->l[i] && q.r2 < r * r && i < far)
+				far = i;
+		}
+	}
+	w->far_pair[0] = w->far_pair[1] = SIZE_MAX;
+	if (far == SIZE_MAX)
+		return;
+	w->far_pair[0] = far;
+	NEIGHBOURS_PAIRS(q, nb, p, far, nb->cutoff, p->l[q.j] < 0.3 * p->l[far])
+	{
+		const double r = kmax * 0.5 * (p->l[far] + p->l[q.j]) + 0.5 * p->l[far];
+		if (q.r2 < r * r) {
+			w->far_pair[1] = q.j;
+			break;
 		}
 	}
 }

@@ -29,7 +29,9 @@
  * spacing for the step's motion (the step is the finest level's). */
 void sizes_reach(const struct domain *dom, const struct particles *p, double *reach);
 
-/* The step's mixed rows and per-particle radii and volumes (after the neighbour build). */
+/* The step's mixed rows and per-particle radii and volumes (after the neighbour build), and
+ * w->far_pair: a particle with a partner four times finer within their pair radius, which
+ * the refinement's buffer (refine.h) should have prevented; the step stops on it. */
 void sizes_prepare(const struct domain *dom, const struct particles *p,
 		   const struct neighbours *nb, struct workspace *w);
 
