@@ -22,8 +22,9 @@ which. A key re<RE> added to the converged file is picked up as it stands.
 Recorded values (read at run time, so a summary recomputed under another averaging rule is
 charted as it stands):
   mpsflow:  RESULTS/square-re<RE>/d<NN>/summary.json (scripts/validate.sh) and d<NN>-cfl<X>/
-            (the same D/dx at another time step); other variants (d10-outlet30d, d25-from250,
-            ...) are not points of the study: cd_mean, st_zero_crossing, cl_rms (raw) and
+            (the same D/dx at another time step), and z<NN>/ (refined zones, D/dx = NN at the
+            body: charted, "mesh" zones in the CSV, not points of the resolution study);
+            other variants (d10-outlet30d, d25-from250, ...) are not points of the study: cd_mean, st_zero_crossing, cl_rms (raw) and
             cl_rms_filtered (Cl low-passed at 5 St, docs/statistics.md: the raw value carries
             the particle noise), recirculation_length_over_d; over the averaging rule's own
             window (avg_start_over_d_u - avg_end_over_d_u).
@@ -134,12 +135,13 @@ def quantities(re_):
     return ["cd", "ld"] if steady(re_) else ["cd", "st", "cl_rms", "cl_rms_lp"]
 
 
-def mpsflow_rows(root, re_, pattern=r"d\d+(-cfl[0-9.]+)?"):
+def mpsflow_rows(root, re_, pattern=r"d\d+(-cfl[0-9.]+)?", mesh="particles"):
     """Every mpsflow run of the study at this Re (dNN and its time-step twins dNN-cflX; another
-    `pattern` for other variants): the record's values under "rec", the study's (replaced by
-    the common-window values later) under the quantity's own key."""
+    `pattern` for other variants, e.g. the zoned runs zNN, D/dx = NN at the body, with mesh
+    "zones"): the record's values under "rec", the study's (replaced by the common-window
+    values later) under the quantity's own key."""
     rows = []
-    for path in sorted(glob.glob(os.path.join(root, f"square-re{re_}", "d*", "summary.json"))):
+    for path in sorted(glob.glob(os.path.join(root, f"square-re{re_}", "*", "summary.json"))):
         if not re.fullmatch(pattern, os.path.basename(os.path.dirname(path))):
             continue
         s = read_json(path)
@@ -151,8 +153,9 @@ def mpsflow_rows(root, re_, pattern=r"d\d+(-cfl[0-9.]+)?"):
         if s.get("avg_start_over_d_u") is not None and s.get("avg_end_over_d_u") is not None:
             window = f"{s['avg_start_over_d_u']:.1f}-{s['avg_end_over_d_u']:.1f}"
         rows.append({
-            "code": "mpsflow", "mesh": "particles", "re": re_,
-            "resolution": int(need(s, "d_over_dx", path)), "resolution_kind": "D/dx",
+            "code": "mpsflow", "mesh": mesh, "re": re_,
+            "resolution": int(round(s.get("d_over_dx_body") or need(s, "d_over_dx", path))),
+            "resolution_kind": "D/dx" if mesh == "particles" else "D/dx at the body",
             "dt_over_d_u": dtu, "threads": s.get("threads", 1),
             "s_per_d_u": need(s, "wall_s", path) / span if span > 0 else float("nan"),
             "wall_s": s["wall_s"], "rec": rec, "rec_window": window,
@@ -417,6 +420,7 @@ def compute(results="results", converged_path=None, res=None, out=print):
         codes = {"mpsflow": mpsflow_rows(results, re_),
                  "pimpleFoam": openfoam_rows(results, re_)}
         graded = graded_rows(results, re_)
+        zoned = mpsflow_rows(results, re_, r"z\d+", "zones")  # charted, not in the study
         if steady(re_):
             common_window_cd(codes["mpsflow"] + codes["pimpleFoam"])
         else:
@@ -450,8 +454,9 @@ def compute(results="results", converged_path=None, res=None, out=print):
                            if converged_path else "; no mesh reference")
                 out(f"Re {re_} {QUANTITIES[q]}: no mesh reference, against {source}: "
                     f"{f_ref:.5g}")
-            for code, rows in list(codes.items()) + [("graded", graded)]:
-                ids = {id(r) for r in reference_rows(rows)} if code != "graded" else set()
+            for code, rows in list(codes.items()) + [("graded", graded), ("zoned", zoned)]:
+                ids = ({id(r) for r in reference_rows(rows)}
+                       if code not in ("graded", "zoned") else set())
                 for r in rows:
                     v = r["rec"].get(q)
                     if v is None:
@@ -466,7 +471,7 @@ def compute(results="results", converged_path=None, res=None, out=print):
                         "run": os.path.relpath(r["source"], results), "re": re_,
                         "resolution": r["resolution"], "resolution_kind": r["resolution_kind"],
                         "dt_over_d_u": r["dt_over_d_u"],
-                        "time_step": "" if code == "graded" else
+                        "time_step": "" if code in ("graded", "zoned") else
                                      ("reference" if id(r) in ids else "smaller"),
                         "quantity": QUANTITIES[q], "value": v, "window_d_u": window,
                         "reference": f_ref, "reference_gci": gci,
@@ -539,6 +544,8 @@ def write_csv(table, path):
 
 
 STYLE = {("mpsflow", "particles"): dict(fmt="o", color="C0", label="mpsflow (D/dx)"),
+         ("mpsflow", "zones"): dict(fmt="^", color="C3",
+                                    label="mpsflow, refined zones (D/dx at the body)"),
          ("pimpleFoam", "uniform"): dict(fmt="s", color="C1",
                                          label="pimpleFoam, uniform mesh (cells per D)"),
          ("pimpleFoam", "graded"): dict(fmt="D", color="C2",

@@ -17,10 +17,11 @@ def num(v, fmt):
 
 
 rows = []
-for path in sorted(glob.glob(os.path.join(root, "square-re*", "d*", "summary.json"))):
+for path in sorted(glob.glob(os.path.join(root, "square-re*", "*", "summary.json"))):
     s = json.load(open(path))
     re_ = int(s.get("re") or 0)
-    rows.append((re_, int(s.get("d_over_dx") or 0), os.path.basename(os.path.dirname(path)), s))
+    d = s.get("d_over_dx_body") or s.get("d_over_dx") or 0  # zoned runs: D/dx at the body
+    rows.append((re_, int(round(d)), os.path.basename(os.path.dirname(path)), s))
 rows.sort(key=lambda r: (r[0], r[1], r[2]))
 print("| Re | D/dx | dt (D/U) | run (D/U) | regime | window (D/U) | periods | Cd | Cd halves "
       "| Cd pressure / viscous | Cl rms raw / filtered | St zero-crossing / Welch | L/D "
