@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # check_headings.sh - the two records, docs/validation.md and docs/benchmarks.md, are
 # references ordered by subject: no heading names a stretch of work or a date, and the
-# top-level sections of docs/validation.md are exactly the seven subjects below, in order.
+# top-level sections of docs/validation.md are exactly the eight subjects below, in order.
 # How the results came about is in git history, not in the headings.
 # usage: check_headings.sh SOURCE_DIR     exit 0 clean, 1 with the offending headings listed
 # A heading is a line starting with '#' outside a fenced code block (``` ... ```). Before
@@ -38,6 +38,7 @@ sections=(
 	'Re = 40'
 	'Re = 200'
 	'Re = 1000'
+	'Variable resolution'
 	'Where the method breaks'
 	'Table 1 side by side'
 )
@@ -125,7 +126,7 @@ for f in docs/validation.md docs/benchmarks.md; do
 	fi
 done
 
-# 3. validation.md's top level: exactly the seven subjects, in order.
+# 3. validation.md's top level: exactly the eight subjects, in order.
 expected=$(printf '%s\n' "${sections[@]}")
 actual=$(awk '/^[[:space:]]*```/ { fence = !fence; next }
 	      !fence && /^## / { sub(/^##[[:space:]]+/, ""); sub(/[[:space:]]+$/, ""); print }' docs/validation.md)
@@ -137,5 +138,5 @@ if [ "$actual" != "$expected" ]; then
 	fail=1
 fi
 
-[ "$fail" -eq 0 ] && echo "PASS headings of docs/validation.md and docs/benchmarks.md name subjects; validation.md's seven sections in order"
+[ "$fail" -eq 0 ] && echo "PASS headings of docs/validation.md and docs/benchmarks.md name subjects; validation.md's eight sections in order"
 exit "$fail"
