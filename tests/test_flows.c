@@ -107,7 +107,7 @@ static void poiseuille(void)
 /* The same through a refined island (docs/method.md 10.7): D/dx = 20 in |x| < 0.35 D,
  * |y| < 0.5 D from the channel's centre (snapped: 4.5 coarse spacings from the upper wall,
  * 3.5 from the lower), the flow carrying particles through it (splits and merges). Within 2 %
- * of u_max, the acceptance (measured 0.31 %; uniform at the same step 0.32 %). */
+ * of u_max, the acceptance (measured 0.33 %, 0.31 % before the fine search cells and the stray pass; uniform at the same step 0.32 %). */
 static void poiseuille_zone(void)
 {
 	const char *zone[] = {"resolution.levels=1", "resolution.transition_over_dx=3.1",
@@ -342,6 +342,13 @@ static void taylor_green(void)
 	CHECK(err < 0.05, "taylor-green decay rate off by %.3g %%", 100.0 * err);
 }
 
+/* The periodic box of the zone tests: 1 D square at D/dx = 20, uniform flow U = 1e-3 m/s. */
+#define ZONE_BOX                                                                            \
+	"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1", "geometry.height=0.1", \
+		"geometry.centre_x=0.05", "geometry.centre_y=0.05",                           \
+		"geometry.x_boundary=periodic", "geometry.y_boundary=periodic", "flow.u=1e-3",   \
+		"flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0"
+
 /* A lattice in uniform motion through a refined zone (docs/method.md 10.7): the periodic
  * box at D/dx = 20 with a zone at D/dx = 40, U = 1e-3 m/s, carried 0.6 of the box in 240
  * steps (time.dt = dx0 / 8U). Every coarse particle entering the zone splits onto the
@@ -351,10 +358,7 @@ static void taylor_green(void)
  * spacing, the fluid's volume sum l^2 to 1e-12, splits and merges both many. */
 static void uniform_through_zone(void)
 {
-	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1",
-			      "geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",
-			      "geometry.x_boundary=periodic", "geometry.y_boundary=periodic",
-			      "flow.u=1e-3", "flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0",
+	const char *sets[] = {ZONE_BOX,
 			      "time.dt=0.625", "time.t_end=1000", "mps.divergence=corrected",
 			      "mps.gradient=corrected", "solver.ppe_tol=1e-12",
 			      "resolution.levels=1", "resolution.transition_over_dx=3.1",
@@ -420,10 +424,7 @@ static void uniform_through_zone(void)
  * lattice puts three or five in many cells, so the cells alone leave strays. */
 static void strays_merge(void)
 {
-	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1",
-			      "geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",
-			      "geometry.x_boundary=periodic", "geometry.y_boundary=periodic",
-			      "flow.u=1e-3", "flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0",
+	const char *sets[] = {ZONE_BOX,
 			      "time.dt=0.625", "time.t_end=1000", "resolution.levels=1",
 			      "resolution.transition_over_dx=3.1",
 			      "resolution.zone1_x0_over_d=-0.2", "resolution.zone1_x1_over_d=0.2",
@@ -506,10 +507,7 @@ static void strays_merge(void)
  * 1e-12 of theirs, and the next step runs. */
 static void stray_buffer(void)
 {
-	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1",
-			      "geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",
-			      "geometry.x_boundary=periodic", "geometry.y_boundary=periodic",
-			      "flow.u=1e-3", "flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0",
+	const char *sets[] = {ZONE_BOX,
 			      "time.dt=0.15625", "time.t_end=1000", "resolution.levels=2",
 			      "resolution.transition_over_dx=3.1",
 			      "resolution.zone1_x0_over_d=-0.28", "resolution.zone1_x1_over_d=0.28",
