@@ -162,7 +162,7 @@ static void check_same(const char *label, const struct config *a, const struct c
 	SAME_REAL(t_end); SAME_REAL(cfl); SAME_REAL(dt);
 	SAME_REAL(cfl_developed); SAME_REAL(cfl_developed_from);
 	SAME_REAL(re_n_over_dx); SAME_REAL(re_g_over_dx); SAME_REAL(re_l_over_dx);
-	SAME_REAL(gamma_mix); SAME_REAL(collision_over_dx); SAME_REAL(restitution);
+	SAME_REAL(gamma_mix); SAME_REAL(source_cfl); SAME_REAL(collision_over_dx); SAME_REAL(restitution);
 	SAME_REAL(outlet_band_over_dx); SAME_REAL(p_out); SAME_INT(outlet_velocity);
 	SAME_INT(wall_divergence); SAME_INT(divergence); SAME_REAL(shift_coefficient);
 	SAME_REAL(shift_max_over_dx); SAME_INT(ppe_laplacian); SAME_INT(ppe_source);
@@ -282,6 +282,7 @@ static const char good_case[] =
 	"re_g_over_dx = 2.6\n"
 	"re_l_over_dx = 3.5\n"
 	"gamma = 0.01\n"
+	"source_cfl = 0.3\n"
 	"collision_over_dx = 0\n"
 	"restitution = 1\n"
 	"outlet_band_over_dx = 5\n"
@@ -366,7 +367,7 @@ static void test_good_case(void)
 	CHECK(same(c.t_end, 100) && same(c.cfl, 0.25) && same(c.dt, 1e-3) && same(c.cfl_developed, 0) &&
 	      same(c.cfl_developed_from, 40), "time");
 	CHECK(same(c.re_n_over_dx, 2.4) && same(c.re_g_over_dx, 2.6) &&
-		      same(c.re_l_over_dx, 3.5) && same(c.gamma_mix, 0.01) &&
+		      same(c.re_l_over_dx, 3.5) && same(c.gamma_mix, 0.01) && same(c.source_cfl, 0.3) &&
 		      same(c.collision_over_dx, 0) && same(c.restitution, 1) &&
 		      same(c.outlet_band_over_dx, 5) && same(c.p_out, -12.5),
 	      "mps reals");
@@ -440,7 +441,7 @@ static void test_defaults(void)
 	      c.t_end, c.snapshot_interval, c.checkpoint_interval);
 	CHECK(same(c.cfl, 0.1) && same(c.dt, 0) && same(c.cfl_developed, 0), "default time step");
 	CHECK(same(c.re_n_over_dx, 2.1) && same(c.re_g_over_dx, 2.1) &&
-		      same(c.re_l_over_dx, 3.1) && same(c.gamma_mix, 0.001) &&
+		      same(c.re_l_over_dx, 3.1) && same(c.gamma_mix, 0.001) && same(c.source_cfl, 0) &&
 		      same(c.collision_over_dx, 0.5) && same(c.restitution, 0.2) &&
 		      close_to(c.outlet_band_over_dx, 4.1) && same(c.p_out, 0) &&
 		      c.outlet_velocity == MPS_OUTLET_FROZEN && c.wall_divergence == 1 &&
@@ -619,6 +620,9 @@ static void test_errors(void)
 	expect_finish_error("re_n > re_l", "[mps]\nre_n_over_dx = 3.5\n", 2, "mps.re_n_over_dx",
 			    "re_l_over_dx");
 	expect_finish_error("u = 0 without dt", "[flow]\nu = 0\n", 2, "flow.u", "time.dt");
+	expect_finish_error("source_cfl without U",
+			    "[flow]\nu = 0\n[time]\ndt = 0.1\nt_end = 1\n[mps]\nsource_cfl = 0.2\n", 7,
+			    "mps.source_cfl", "U > 0");
 	expect_finish_error("u = 0 without t_end", "[flow]\nu = 0\n[time]\ndt = 0.1\n", 2,
 			    "time.t_end", "flow.u");
 

@@ -342,6 +342,60 @@ static void taylor_green(void)
 	CHECK(err < 0.05, "taylor-green decay rate off by %.3g %%", 100.0 * err);
 }
 
+/* mps.source_cfl (docs/method.md 10.7): the source's step. The PPE is linear in its source,
+ * so on one step from the same state a source over 2 dt gives exactly half the pressure of
+ * the source over dt when only the divergence part acts (gamma = 0), a quarter when only the
+ * number-density part does (gamma = 1, over (2 dt)^2); to the solve's 1e-12. The Taylor-Green
+ * field on a lattice perturbed by 0.1 dx (a periodic box at D/dx = 30, time.dt at CFL 0.1,
+ * source_cfl 0.2) makes both parts non-zero. */
+static double one_step_pressure(const char *gamma, const char *source_cfl, double *p_out)
+{
+	const char *sets[] = {"geometry.d=0.1", "geometry.d_over_dx=30", "geometry.length=0.1",
+			      "geometry.height=0.1", "geometry.centre_x=0.05",
+			      "geometry.centre_y=0.05", "geometry.x_boundary=periodic",
+			      "geometry.y_boundary=periodic", "flow.u=1e-3", "flow.nu=1e-5",
+			      "flow.initial=taylor_green", "flow.ramp_time=0", "time.dt=0.3333333333333333",
+			      "time.t_end=100", "debug.perturb_over_dx=0.1", "solver.ppe_tol=1e-12",
+			      gamma, source_cfl, NULL};
+	struct config c;
+	test_config(&c, sets);
+	struct sim *s = NULL;
+	struct report rep = report_to(stderr);
+	CHECK(sim_create(&c, &s, &rep) == MPS_OK, "source step sim_create: %s", rep.last);
+	if (!s)
+		return 0.0;
+	CHECK(sim_step(s, &rep) == MPS_OK, "source step: %s", rep.last);
+	double pmax = 0.0;
+	for (size_t i = 0; i < s->p->count; i++) {
+		if (s->p->type[i] != MPS_FLUID || (size_t)s->p->id[i] >= 4096)
+			continue;
+		p_out[s->p->id[i]] = s->p->p[i];
+		pmax = fmax(pmax, fabs(s->p->p[i]));
+	}
+	sim_destroy(&s);
+	return pmax;
+}
+
+static void source_step(void)
+{
+	static const char *const gammas[] = {"mps.gamma=0", "mps.gamma=1"};
+	static const double ratio[] = {0.5, 0.25};
+	for (int g = 0; g < 2; g++) {
+		double *a = calloc(4096, sizeof *a), *b = calloc(4096, sizeof *b);
+		const double pa = one_step_pressure(gammas[g], "mps.source_cfl=0", a);
+		one_step_pressure(gammas[g], "mps.source_cfl=0.2", b);
+		double worst = 0.0;
+		for (size_t k = 0; k < 4096; k++)
+			worst = fmax(worst, fabs(b[k] - ratio[g] * a[k]));
+		printf("source over 2 dt (mps.source_cfl = 0.2 at CFL 0.1), %s: max |P - %.2f P(dt)| "
+		       "= %.2e of max |P(dt)| = %.3g Pa\n", gammas[g], ratio[g], worst / pa, pa);
+		CHECK(pa > 0.0, "%s: no pressure to compare", gammas[g]);
+		CHECK(worst <= 1e-9 * pa, "%s: source over 2 dt off the scaled pressure by %.3g",
+		      gammas[g], worst / pa);
+		free(a), free(b);
+	}
+}
+
 /* The periodic box of the zone tests: 1 D square at D/dx = 20, uniform flow U = 1e-3 m/s. */
 #define ZONE_BOX                                                                            \
 	"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1", "geometry.height=0.1", \
@@ -598,5 +652,6 @@ int main(int argc, char **argv)
 	taylor_green();
 	taylor_green_consistent();
 	uniform_flows();
+	source_step();
 	return unit_report();
 }

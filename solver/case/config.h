@@ -52,7 +52,7 @@ enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
 enum mps_body_surface { MPS_SURFACE_W1 = 0, MPS_SURFACE_HALF_OUT = 1 };
 enum mps_catalyst_error { MPS_CATALYST_CONTINUE = 0, MPS_CATALYST_STOP = 1 };
 
-#define MPS_CONFIG_NKEYS 83    /* keys in the table (keys.c checks it) */
+#define MPS_CONFIG_NKEYS 84    /* keys in the table (keys.c checks it) */
 #define MPS_CONFIG_MAX_PIPELINES 8 /* [catalyst.NAME] sections and --catalyst scripts */
 
 /* One in-situ pipeline: a [catalyst.NAME] section, or a --catalyst SCRIPT option (NAME =
@@ -120,6 +120,7 @@ struct config {
 	double re_g_over_dx;       /* gradient and divergence radius / dx, default 2.1 */
 	double re_l_over_dx;       /* Laplacian (PPE and viscosity) radius / dx, default 3.1 */
 	double gamma_mix;          /* key 'gamma': mixed-source weight of the PND term, default 0.001 */
+	double source_cfl;         /* the PPE source's step max(dt, source_cfl l_i / U); 0 = dt */
 	double collision_over_dx;  /* collision distance / dx, default 0.5; 0 = off */
 	double restitution;        /* collision restitution, default 0.2 */
 	double outlet_band_over_dx;/* outlet Dirichlet band width / dx, default re_l/dx + 1 */

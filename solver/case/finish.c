@@ -308,6 +308,10 @@ enum mps_status config_finish(struct config *c, struct report *rep)
 				   "= %g m/s (allowed: time.cfl_developed = 0, or time.dt = 0 and U > 0)",
 				   file, c->cfl_developed, where(c, OFF(cfl_developed)).s, c->dt,
 				   where(c, OFF(dt)).s, U);
+	if (c->source_cfl > 0 && !(U > 0))
+		return report_fail(rep, MPS_ERR_INPUT, "%s: mps: mps.source_cfl = %g (%s) needs a "
+				   "velocity scale, but flow.u = %g m/s (allowed: mps.source_cfl = 0, "
+				   "or U > 0)", file, c->source_cfl, where(c, OFF(source_cfl)).s, U);
 	if (c->cfl_developed > 0 && c->means_start < c->cfl_developed_from - 1e-9 * c->t_end)
 		return report_fail(rep, MPS_ERR_INPUT, "%s: time: means.start = %g s (%s) comes before "
 				   "the step changes at time.cfl_developed_from = %g s (%s): the time "

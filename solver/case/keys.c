@@ -161,6 +161,12 @@ const struct key config_keys[] = {
 	    "Laplacian radius / dx (PPE and viscosity)", CC(1.5, 5)),
 	KEY("mps", "gamma", K_REAL, gamma_mix, "-", "0.001",
 	    "weight of the number density term in the mixed PPE source", CC(0, 1)),
+	KEY("mps", "source_cfl", K_REAL, source_cfl, "-", "0",
+	    "Courant number of the PPE source's step: a particle of spacing l takes max(dt, "
+	    "source_cfl l / U) for dt in the source (the divergence over it, the number-density "
+	    "term over its square), so that a refined zone's coarser levels see the step of "
+	    "their own CFL (docs/method.md 10.7); 0 = dt everywhere", CC(0, 1),
+	    .note = "needs U > 0"),
 	KEY("mps", "collision_over_dx", K_REAL, collision_over_dx, "-", "0.5",
 	    "collision distance / dx; 0 = no collision model", CO(0, 1)),
 	KEY("mps", "restitution", K_REAL, restitution, "-", "0.2",

@@ -44,6 +44,8 @@ enum mps_status domain_init(struct domain *dom, const struct config *cfg, struct
 		dom->steps.switch_step = (long)ceil(cfg->cfl_developed_from / dom->dt - 1e-9);
 	}
 
+	dom->source_s_per_m = cfg->source_cfl > 0.0 ? cfg->source_cfl / cfg->u : 0.0;
+
 	enum mps_status rc = lattice_snap(cfg, dom->re_max, &dom->geo, &dom->lattice, &dom->box, rep);
 	if (rc != MPS_OK)
 		lattice_free(&dom->geo);

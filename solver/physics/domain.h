@@ -69,7 +69,16 @@ struct domain {
 	double dt;                       /* s, the first step (steps.dt0) */
 	double dt_cfl, dt_visc;          /* s, the two limits dt was chosen from */
 	struct stepping steps;           /* the step of every step (time.cfl_developed) */
+	double source_s_per_m;           /* mps.source_cfl / U (s/m), 0 when off */
 };
+
+/* The step the PPE source of a particle of spacing l divides by (mps.source_cfl): the
+ * larger of the step dt and its own CFL's step; dt itself when the key is 0. */
+static inline double domain_source_step(const struct domain *dom, double dt, double l)
+{
+	const double t = dom->source_s_per_m * l;
+	return t > dt ? t : dt;
+}
 
 /* Build the domain of a resolved configuration. On failure the message is in rep and
  * dom holds nothing to free. */

@@ -540,7 +540,8 @@ static void source(const struct domain *dom, const struct particles *p, const ui
 		}
 		int with_div = p->type[i] == MPS_FLUID || wall_div;
 		double div = with_div ? div_star[i] : 0.0;
-		b[i] = -(1.0 - gm) * rho / dt * div + gm * rho / (dt * dt) * (p->n[i] - n0) / n0;
+		const double ts = domain_source_step(dom, dt, p->l[i]); /* dt unless mps.source_cfl */
+		b[i] = -(1.0 - gm) * rho / ts * div + gm * rho / (ts * ts) * (p->n[i] - n0) / n0;
 		if (ecs && with_div)
 			b[i] += ecs_term(rho, dt, n0, w->ecs_density[i], w->ecs_rate[i]);
 	}

@@ -232,7 +232,8 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 		w->row_factor[i] = r;
 		int with_div = p->type[i] == MPS_FLUID || cfg->wall_divergence;
 		double div = with_div ? w->div[i] : 0.0, g = w->mixed[i] ? 0.0 : gm;
-		w->source[i] = r * (-(1.0 - g) * rho / dt * div + g * rho / (dt * dt) * (p->n[i] - n0) / n0);
+		const double ts = domain_source_step(dom, dt, p->l[i]); /* its level's, mps.source_cfl */
+		w->source[i] = r * (-(1.0 - g) * rho / ts * div + g * rho / (ts * ts) * (p->n[i] - n0) / n0);
 	}
 	/* the symmetric solve only starts the consistent one: to CORRECT_START_TOL */
 	struct report why = report_to(NULL);
