@@ -107,7 +107,8 @@ static void poiseuille(void)
 /* The same through a refined island (docs/method.md 10.7): D/dx = 20 in |x| < 0.35 D,
  * |y| < 0.5 D from the channel's centre (snapped: 4.5 coarse spacings from the upper wall,
  * 3.5 from the lower), the flow carrying particles through it (splits and merges). Within 2 %
- * of u_max, the acceptance (measured 0.33 %, 0.31 % before the fine search cells and the stray pass; uniform at the same step 0.32 %). */
+ * of u_max, the acceptance (measured 0.33 %, 0.31 % before the fine search cells and the
+ * stray pass; uniform at the same step 0.32 %). */
 static void poiseuille_zone(void)
 {
 	const char *zone[] = {"resolution.levels=1", "resolution.transition_over_dx=3.1",

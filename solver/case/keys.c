@@ -165,7 +165,7 @@ const struct key config_keys[] = {
 	    "Courant number of the PPE source's step: a particle of spacing l takes max(dt, "
 	    "source_cfl l / U) for dt in the source (the divergence over it, the number-density "
 	    "term over its square), so that a refined zone's coarser levels see the step of "
-	    "their own CFL (docs/method.md 10.7); 0 = dt everywhere", CC(0, 1),
+	    "their own CFL (docs/method.md 10.7; mps.ppe_ecs keeps dt); 0 = dt everywhere", CC(0, 1),
 	    .note = "needs U > 0"),
 	KEY("mps", "collision_over_dx", K_REAL, collision_over_dx, "-", "0.5",
 	    "collision distance / dx; 0 = no collision model", CO(0, 1)),
