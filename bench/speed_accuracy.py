@@ -24,7 +24,8 @@ charted as it stands):
   mpsflow:  RESULTS/square-re<RE>/d<NN>/summary.json (scripts/validate.sh) and d<NN>-cfl<X>/
             (the same D/dx at another time step), and z<NN>/ (refined zones, D/dx = NN at the
             body: charted, "mesh" zones in the CSV, not points of the resolution study);
-            other variants (d10-outlet30d, d25-from250, ...) are not points of the study: cd_mean, st_zero_crossing, cl_rms (raw) and
+            other variants (d10-outlet30d, d25-from250, ...) are not points of the study:
+            cd_mean, st_zero_crossing, cl_rms (raw) and
             cl_rms_filtered (Cl low-passed at 5 St, docs/statistics.md: the raw value carries
             the particle noise), recirculation_length_over_d; over the averaging rule's own
             window (avg_start_over_d_u - avg_end_over_d_u).

@@ -29,7 +29,9 @@ print("| Re | D/dx | dt (D/U) | run (D/U) | regime | window (D/U) | periods | Cd
 print("|" + "---|" * 16)
 for re_, d, name, s in rows:
     p = paper.get(re_, ("-", "-", "-"))
-    label = str(d) if name == f"d{d}" else f"{d} ({name[len(str(d)) + 2:]})"
+    # dNN -> NN; dNN-variant -> NN (variant); any other run (zNN, zNN-...) -> NN (its name)
+    label = (str(d) if name == f"d{d}" else f"{d} ({name[len(str(d)) + 2:]})"
+             if name.startswith(f"d{d}-") else f"{d} ({name})")
     print(f"| {re_} | {label} | {num(s.get('dt_over_d_u'), '.3g')} | {num(s.get('t_end_over_d_u'), '.4g')} "
           f"| {s.get('regime', '-')} | {num(s.get('avg_start_over_d_u'), '.4g')}-{num(s.get('avg_end_over_d_u'), '.4g')} "
           f"| {s.get('n_periods', '-')} | {num(s.get('cd_mean'), '.4f')} "
