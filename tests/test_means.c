@@ -656,6 +656,95 @@ static void test_surface(void)
 	sim_destroy(&s);
 }
 
+/* ---- (e) probes across sizes -------------------------------------------------------------- */
+
+/* A periodic box at D/dx = 10 with one zone at 20 (the snapped box from the geometry), and
+ * beside it the same box uniform at 20: f = (x - xc)^2 + (y - yc)^2 in the pressure. A probe
+ * inside the zone, farther than its radius from the edge, sees only fine particles; on the
+ * fine lattice, which the zoned layout lays exactly as the uniform run at 20 (docs/method.md
+ * 10.6), its Shepard value is the uniform run's to round-off, with the fine radius. With the
+ * coarse radius there (the probes before this test) the quadratic's smoothing error, which
+ * grows as re_p^2, was 4 times the fine run's, so the check fails. A probe at the zone's edge
+ * mixes the sizes; volume weights keep its error within the uniform coarse lattice's. */
+static void test_sizes(void)
+{
+	static const char *const common[] = {
+		"geometry.x_boundary=periodic", "geometry.y_boundary=periodic",
+		"flow.initial=uniform",         "geometry.length=0.6",
+		"geometry.height=0.6",          "geometry.centre_x=0.3",
+		"geometry.centre_y=0.3",        "means.start=0",
+		"means.every=1",                NULL};
+	const char *zoned[32], *fine[32], *coarse[32];
+	size_t k = 0;
+	for (; common[k]; k++)
+		zoned[k] = fine[k] = coarse[k] = common[k];
+	size_t kz = k, kf = k, kc = k;
+	zoned[kz++] = "geometry.d_over_dx=10", zoned[kz++] = "resolution.levels=1";
+	zoned[kz++] = "resolution.zone1_x0_over_d=-1.2", zoned[kz++] = "resolution.zone1_x1_over_d=1.2";
+	zoned[kz++] = "resolution.zone1_y0_over_d=-1.2", zoned[kz++] = "resolution.zone1_y1_over_d=1.2";
+	zoned[kz++] = "resolution.transition_over_dx=3.1";
+	fine[kf++] = "geometry.d_over_dx=20", coarse[kc++] = "geometry.d_over_dx=10";
+	zoned[kz] = fine[kf] = coarse[kc] = NULL;
+	struct sim *sims[3] = {make_sim(zoned), make_sim(fine), make_sim(coarse)};
+	const double xc = 0.3, yc = 0.3, dxf = 0.005, dxc = 0.01;
+	for (int q = 0; q < 3; q++) {
+		struct particles *p = sims[q]->p;
+		for (size_t i = 0; i < p->count; i++)
+			p->p[i] = (p->x[i] - xc) * (p->x[i] - xc) + (p->y[i] - yc) * (p->y[i] - yc);
+	}
+	/* probes every fine spacing over [-0.2, 0.2] m about the centre, 0.3 dxf off the fine
+	 * nodes (no symmetry to hide behind) */
+	struct means *m[3];
+	for (int q = 0; q < 3; q++) {
+		struct config *c = &sims[q]->dom.cfg;
+		c->means_dx = dxf;
+		c->means_x_min = xc - 0.2 + 0.3 * dxf, c->means_x_max = c->means_x_min + 0.4;
+		c->means_y_min = yc - 0.2 + 0.2 * dxf, c->means_y_max = c->means_y_min + 0.4;
+		CHECK(means_create(sims[q], &m[q], NULL) == MPS_OK, "means_create (sizes, %d)", q);
+		if (!m[q])
+			exit(1);
+		means_sample(m[q], sims[q]);
+	}
+	const double *z = sims[0]->dom.geo.zone[0];
+	const double re_f = 2.1 * dxf, re_c = 2.1 * dxc;
+	size_t nx, ny;
+	double x0, y0, h;
+	means_grid_size(m[0], &nx, &ny, &x0, &y0, &h);
+	double inner = 0.0, inner_err = 0.0, edge_err = 0.0, coarse_err = 0.0;
+	size_t n_inner = 0, n_edge = 0;
+	for (size_t j = 0; j < ny; j++)
+		for (size_t i = 0; i < nx; i++) {
+			const double x = x0 + (double)i * h, y = y0 + (double)j * h;
+			const double exact = (x - xc) * (x - xc) + (y - yc) * (y - yc);
+			const double got = means_value_at(m[0], MEANS_P, i, j);
+			const double in = fmin(fmin(x - z[0], z[1] - x), fmin(y - z[2], z[3] - y));
+			coarse_err = fmax(coarse_err, fabs(means_value_at(m[2], MEANS_P, i, j) - exact));
+			if (in > re_f + 0.01 * dxf) {
+				const double want = means_value_at(m[1], MEANS_P, i, j);
+				inner = fmax(inner, fabs(got - want) / fmax(fabs(want), dxf * dxf));
+				inner_err = fmax(inner_err, fabs(got - exact));
+				n_inner++;
+			} else if (fabs(in) < re_c) {
+				edge_err = fmax(edge_err, fabs(got - exact));
+				n_edge++;
+			}
+		}
+	printf("sizes: %zu probes inside the zone: Shepard of a quadratic as uniform D/dx = 20 to "
+	       "%.3g (error %.3g dxf^2); %zu at its edge: error %.3g dxf^2, uniform D/dx = 10 "
+	       "%.3g dxf^2\n", n_inner, inner, inner_err / (dxf * dxf), n_edge,
+	       edge_err / (dxf * dxf), coarse_err / (dxf * dxf));
+	CHECK(n_inner > 1000 && inner < 1e-10,
+	      "probes inside the zone as the uniform fine run: %.3g (tol 1e-10, %zu probes)", inner,
+	      n_inner);
+	CHECK(n_edge > 100 && edge_err <= coarse_err,
+	      "probes at the zone's edge within the uniform coarse lattice's error: %.3g against "
+	      "%.3g m^2 (%zu probes)", edge_err, coarse_err, n_edge);
+	for (int q = 0; q < 3; q++) {
+		means_destroy(&m[q]);
+		sim_destroy(&sims[q]);
+	}
+}
+
 int main(int argc, char **argv)
 {
 	if (argc > 2) {
@@ -665,5 +754,6 @@ int main(int argc, char **argv)
 	test_lattice();
 	test_channel(argc == 2 ? argv[1] : NULL);
 	test_surface();
+	test_sizes();
 	return unit_report();
 }

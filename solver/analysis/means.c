@@ -71,7 +71,7 @@ struct state_header {
 struct means {
 	size_t nx, ny;
 	double x0, y0, h; /* m */
-	double radius;    /* m, re_p */
+	double radius;    /* m, re_p at the finest level's spacing (every probe's, uniform) */
 	/* The state block, one allocation in checkpoint order: header, then per node sum_u,
 	 * sum_v, sum_p (double), count (int64), then per surface particle sum_ps (double),
 	 * scount (int64) and sid (int64, the ids, checked on load). */
@@ -259,8 +259,9 @@ enum mps_status means_create(const struct sim *s, struct means **out, struct rep
 			"y %.6g .. %.6g m (allowed: grid_dx > 0, x_max >= x_min, y_max >= y_min)",
 			c->name, h, c->means_x_min, c->means_x_max, c->means_y_min, c->means_y_max);
 	}
-	const double radius = c->means_radius_over_dx * dx;
-	if (radius > s->dom.re_max * (1.0 + 1e-12)) {
+	/* the finest level's: a probe takes its own level's (probe_radius) */
+	const double radius = c->means_radius_over_dx * dx / (double)(1 << s->dom.geo.levels);
+	if (c->means_radius_over_dx * dx > s->dom.re_max * (1.0 + 1e-12)) {
 		return report_fail(
 			r, MPS_ERR_INPUT,
 			"%s: means: means.radius_over_dx = %.6g exceeds the neighbour lists' reach "
@@ -352,6 +353,20 @@ enum mps_status means_create(const struct sim *s, struct means **out, struct rep
 
 /* ---- sampling ---------------------------------------------------------------------------- */
 
+/* A probe's radius with zones: means.radius_over_dx times the spacing of the finest level
+ * whose zone (the snapped box) holds it, so a probe in a zone of spacing l averages over
+ * re_p l as a uniform run at l does; with the coarsest dx everywhere a probe in the finest
+ * of two zones averaged over four times the radius (the centreline's least u, and the
+ * recirculation length with it, smoothed: docs/validation.md, "Variable resolution"). */
+static double probe_radius(const struct geometry *g, double finest, double x, double y)
+{
+	int k = g->levels;
+	while (k > 0 && !(x >= g->zone[k - 1][0] && x <= g->zone[k - 1][1] &&
+			  y >= g->zone[k - 1][2] && y <= g->zone[k - 1][3]))
+		k--;
+	return finest * (double)(1 << (g->levels - k));
+}
+
 void means_sample(struct means *m, const struct sim *s)
 {
 	const struct config *c = &s->dom.cfg;
@@ -362,7 +377,9 @@ void means_sample(struct means *m, const struct sim *s)
 	const struct particles *p = s->p;
 	const struct neighbours *nb = s->nb;
 	const size_t nx = m->nx, n = m->nx * m->ny, cap = m->qcap;
-	const double x0 = m->x0, y0 = m->y0, h = m->h, re = m->radius;
+	const double x0 = m->x0, y0 = m->y0, h = m->h, finest = m->radius;
+	const struct geometry *g = &s->dom.geo;
+	const int sized = g->levels > 0;
 	double *sum_u = m->sum_u, *sum_v = m->sum_v, *sum_p = m->sum_p;
 	int64_t *count = m->count;
 	uint32_t *qbuf = m->qbuf;
@@ -379,6 +396,7 @@ void means_sample(struct means *m, const struct sim *s)
 #pragma omp for schedule(static)
 		for (size_t k = 0; k < n; k++) {
 			const double x = x0 + (double)(k % nx) * h, y = y0 + (double)(k / nx) * h;
+			const double re = sized ? probe_radius(g, finest, x, y) : finest;
 			size_t found = neighbours_query(nb, p, x, y, re, buf, cap);
 			if (found > cap) {
 				dropped++;
@@ -391,7 +409,10 @@ void means_sample(struct means *m, const struct sim *s)
 					continue;
 				double ox, oy;
 				neighbours_separation(nb, p->x[jj] - x, p->y[jj] - y, &ox, &oy);
-				const double w = kernel_w(sqrt(ox * ox + oy * oy), re);
+				/* with zones each particle by its volume l^2 (Shepard's quadrature
+				 * across a change of size); uniform: the kernel alone, as before */
+				const double kw = kernel_w(sqrt(ox * ox + oy * oy), re);
+				const double w = sized ? kw * p->l[jj] * p->l[jj] : kw;
 				sw += w, su += w * p->u[jj], sv += w * p->v[jj], sp += w * p->p[jj];
 			}
 			if (sw > 0.0) {

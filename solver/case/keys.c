@@ -135,7 +135,8 @@ const struct key config_keys[] = {
 	KEY("means", "y_max", K_REAL, means_y_max, "m", NULL, "probe grid y extent, upper", ANY,
 	    .def_note = "geometry.height"),
 	KEY("means", "radius_over_dx", K_REAL, means_radius_over_dx, "-", "2.1",
-	    "Shepard interpolation radius of the probes / dx (Zhang-Wan kernel weights)",
+	    "Shepard interpolation radius of the probes / the spacing of the probe's level "
+	    "(Zhang-Wan kernel weights; with zones also by volume)",
 	    CC(1, 4)),
 	KEY("means", "every", K_INT, means_every, "steps", "5", "sample the means every N steps",
 	    CC(1, 100000)),
