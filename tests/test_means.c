@@ -656,16 +656,17 @@ static void test_surface(void)
 	sim_destroy(&s);
 }
 
-/* ---- (e) probes across sizes -------------------------------------------------------------- */
+/* ---- (f) probes across sizes -------------------------------------------------------------- */
 
-/* A periodic box at D/dx = 10 with one zone at 20 (the snapped box from the geometry), and
+/* A periodic box at D/dx = 10 with one zone at 20 (|x|, |y| < 1.2 D about the centre), and
  * beside it the same box uniform at 20: f = (x - xc)^2 + (y - yc)^2 in the pressure. A probe
- * inside the zone, farther than its radius from the edge, sees only fine particles; on the
- * fine lattice, which the zoned layout lays exactly as the uniform run at 20 (docs/method.md
- * 10.6), its Shepard value is the uniform run's to round-off, with the fine radius. With the
- * coarse radius there (the probes before this test) the quadratic's smoothing error, which
- * grows as re_p^2, was 4 times the fine run's, so the check fails. A probe at the zone's edge
- * mixes the sizes; volume weights keep its error within the uniform coarse lattice's. */
+ * inside the zone (as the case gives it), farther than its radius from the edge, sees only
+ * fine particles; on the fine lattice, which the zoned layout lays exactly as the uniform
+ * run at 20 (docs/method.md 10.6), its Shepard value is the uniform run's to round-off, with
+ * the fine radius. With the coarse radius there (the probes before this test) the
+ * quadratic's smoothing error, which grows as re_p^2, was 3.3 times the fine run's and the
+ * check fails. A probe at the zone's edge mixes the sizes; volume weights keep its error
+ * within the uniform coarse lattice's. */
 static void test_sizes(void)
 {
 	static const char *const common[] = {
@@ -705,7 +706,10 @@ static void test_sizes(void)
 			exit(1);
 		means_sample(m[q], sims[q]);
 	}
-	const double *z = sims[0]->dom.geo.zone[0];
+	/* the zone as the case gives it (the probes' rule, means.c probe_radius) */
+	const struct config *cz = &sims[0]->dom.cfg;
+	const double z[4] = {xc + cz->zone_over_d[0][0] * cz->d, xc + cz->zone_over_d[0][1] * cz->d,
+			     yc + cz->zone_over_d[0][2] * cz->d, yc + cz->zone_over_d[0][3] * cz->d};
 	const double re_f = 2.1 * dxf, re_c = 2.1 * dxc;
 	size_t nx, ny;
 	double x0, y0, h;

@@ -582,11 +582,21 @@ def errors():
 # ---- a short coarse run ------------------------------------------------------------------
 
 def run():
-    d = os.path.join(WORK, "re40")
+    run_case("re40", ())
+    # one zone at twice the resolution about the body: each probe's radius at its zone's
+    # spacing, weights by volume, in both paths (means.c, probes.py); the step is halved, so
+    # the means sample every 40 steps to meet the snapshots
+    run_case("re40-zone", ("resolution.levels=1", "resolution.zone1_x0_over_d=-1.5",
+                           "resolution.zone1_x1_over_d=4", "resolution.zone1_y0_over_d=-1.5",
+                           "resolution.zone1_y1_over_d=1.5"), every=40)
+
+
+def run_case(label, extra, every=20):
+    d = os.path.join(WORK, label)
     sets = ("geometry.length=1.6", "geometry.height=0.8", "geometry.centre_x=0.5",
             "geometry.centre_y=0.4", "geometry.d_over_dx=8", "time.cfl=0.2", "time.t_end=5000",
-            "flow.initial=uniform", "flow.ramp_time=0", "means.start=4000", "means.every=20",
-            "output.snapshot_interval=125", "output.checkpoint_interval=0")
+            "flow.initial=uniform", "flow.ramp_time=0", "means.start=4000", f"means.every={every}",
+            "output.snapshot_interval=125", "output.checkpoint_interval=0") + extra
     subprocess.run([MPSFLOW, "run", os.path.join(SRC, "cases", "square-re40-d10.ini"),
                     "--quiet", "--out", d] + [a for s in sets for a in ("--set", s)],
                    check=True, stdout=subprocess.DEVNULL, env=dict(os.environ,
@@ -600,18 +610,28 @@ def run():
     kernel = b["fields"].kernel
     fa, fb = a["fields"], b["fields"]
     cfg = mpspost.open_run(d).config
-    reach = fa.x > cfg.dx + cfg.means_radius_over_dx * cfg.dx
+    reach = np.broadcast_to(fa.x > cfg.dx + cfg.means_radius_over_dx * cfg.dx,
+                            (fa.y.size, fa.x.size))
+    # particles split or merged in a step join the solver's cell grid at the next (means.c),
+    # the snapshot holds them at once: probes within a coarse reach of a zone's edge differ
+    qx, qy = np.meshgrid(fa.x, fa.y)
+    near = (cfg.means_radius_over_dx + 1.0) * cfg.dx
+    for x0, x1, y0, y1 in cfg.zones:
+        inside = (qx > x0 - near) & (qx < x1 + near) & (qy > y0 - near) & (qy < y1 + near)
+        deep = (qx > x0 + near) & (qx < x1 - near) & (qy > y0 + near) & (qy < y1 - near)
+        reach = reach & ~(inside & ~deep)
     for name in ("u", "v", "p"):
-        A, Bf = getattr(fa, name)[:, reach], getattr(fb, name)[:, reach]
+        A, Bf = getattr(fa, name)[reach], getattr(fb, name)[reach]
         both_nan = np.isnan(A) & np.isnan(Bf)
         e = np.max(np.where(both_nan, 0.0, np.abs(A - Bf)))
         scale = np.nanmax(np.abs(A))
         check(e <= 1e-12 * scale and not np.any(np.isnan(A) ^ np.isnan(Bf)),
-              f"snapshot path = means.hdf for {name} at the {A.size} probes beyond x = "
-              f"{cfg.dx + cfg.means_radius_over_dx * cfg.dx:.4g} m: largest difference "
+              f"{d}: snapshot path = means.hdf for {name} at the {A.size} probes beyond x = "
+              f"{cfg.dx + cfg.means_radius_over_dx * cfg.dx:.4g} m (and clear of zone edges): "
+              f"largest difference "
               f"{e:.2e} ({e / scale:.1e} of max |{name}|; kernel {kernel['name']} "
               f"{kernel['radius_over_dx']} dx)")
-    check(np.array_equal(fa.samples[:, reach], fb.samples[:, reach]),
+    check(np.array_equal(fa.samples[reach], fb.samples[reach]),
           "the same sample count at every such probe")
     sa, sb = a["surface"], b["surface"]
     check(np.array_equal(sa["id"], sb["id"]) and np.all(sa["face"] == sb["face"]) and

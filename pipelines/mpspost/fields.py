@@ -2,7 +2,8 @@
   - means.hdf, the solver's in-run means (sampled every means.every steps from means.start);
   - a window of particle snapshots: each snapshot's fluid particles interpolated to the probes
     (probes.py: Shepard, Zhang-Wan weight, radius means.radius_over_dx dx unless chosen
-    otherwise), the probe's samples averaged over the snapshots in the window.
+    otherwise, dx the spacing of the probe's zone with zones, weights by volume then), the
+    probe's samples averaged over the snapshots in the window.
 Both give a MeanFields: the same grid convention (x fastest, NaN where a probe has no
 sample, per-probe sample counts), so the wake quantities (wake.py) take either.
 
@@ -16,7 +17,7 @@ import time
 
 import numpy as np
 
-from .probes import grid_nodes, shepard
+from .probes import grid_nodes, probe_radius, shepard
 from .runfolder import FLUID, PostError
 from .surface import RingMean
 
@@ -46,9 +47,14 @@ class MeanFields:
         return float(self.x[1] - self.x[0]) if self.x.size > 1 else math.nan
 
 
-def shepard_kernel(radius_over_dx, dx):
-    return {"name": "shepard", "weight": "zhang-wan (paper eq. 3)", "particles": "fluid",
-            "radius_over_dx": radius_over_dx, "radius_m": radius_over_dx * dx}
+def shepard_kernel(radius_over_dx, c):
+    """The kernel's record; with zones radius_m is the finest level's (each zone's probes
+    take their own spacing's, probes.probe_radius) and the weights are by volume."""
+    k = {"name": "shepard", "weight": "zhang-wan (paper eq. 3)", "particles": "fluid",
+         "radius_over_dx": radius_over_dx, "radius_m": radius_over_dx * c.dx / 2.0 ** c.levels}
+    if c.levels > 0:
+        k["weight"] += " times volume; radius per zone, the finest's given"
+    return k
 
 
 def from_means(run):
@@ -58,7 +64,7 @@ def from_means(run):
         raise PostError(f"{run.path('means.hdf')}: missing (no such file)")
     c = run.config
     return MeanFields(m.x, m.y, m.u, m.v, m.p, m.samples, (m.t_start, m.t_end), m.n_samples,
-                      "means.hdf", shepard_kernel(c.means_radius_over_dx, c.dx), [m.path])
+                      "means.hdf", shepard_kernel(c.means_radius_over_dx, c), [m.path])
 
 
 def default_window(run):
@@ -133,7 +139,7 @@ def from_snapshots(run, window=None, grid_dx=None, radius_over_dx=None, extent=N
         raise PostError(f"probe grid of {x.size} x {y.size} nodes is too large (allowed: at "
                         "most 2e7 nodes)")
     qx, qy = np.meshgrid(x, y)
-    re = rod * c.dx
+    re = probe_radius(c, qx, qy, rod)  # one per probe: each zone's own spacing
     use = window_snapshots(run, window)
     su, sv, sp = (np.zeros(qx.shape) for _ in range(3))
     count = np.zeros(qx.shape, dtype=np.int64)
@@ -145,9 +151,14 @@ def from_snapshots(run, window=None, grid_dx=None, radius_over_dx=None, extent=N
         if ring is not None:
             ring.add(s)
         fl = s.type == FLUID
+        vol = None
+        if c.levels > 0:
+            if s.size is None:
+                raise PostError(f"{path}: no PointData/size, which a run with zones writes")
+            vol = s.size[fl] ** 2
         (u, v, p), sw = shepard(s.points[fl, 0], s.points[fl, 1],
                                 [s.velocity[fl, 0], s.velocity[fl, 1], s.pressure[fl]],
-                                qx, qy, re)
+                                qx, qy, re, vol)
         ok = sw > 0
         su[ok] += u[ok]
         sv[ok] += v[ok]
@@ -158,7 +169,7 @@ def from_snapshots(run, window=None, grid_dx=None, radius_over_dx=None, extent=N
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = [np.where(count > 0, a / np.maximum(count, 1), np.nan) for a in (su, sv, sp)]
     f = MeanFields(x, y, *mean, count, (use[0][0], use[-1][0]), len(use), "snapshots",
-                   shepard_kernel(rod, c.dx), files)
+                   shepard_kernel(rod, c), files)
     f.ring = ring
     return f
 

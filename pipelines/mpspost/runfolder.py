@@ -158,7 +158,9 @@ class Config:
     (Pa), centre_x, centre_y (m), body ('none' or 'square'), body_half (m, half the side of
     the body's W1 ring: D/2, or D/2 - dx/2 with geometry.body_surface = half_out), the probe
     grid (means_x_min .. means_y_max, means_dx in m, means_radius_over_dx, means_start in s,
-    means_every in steps), dt (s, 0: from the CFL) and t_end (s)."""
+    means_every in steps), dt (s, 0: from the CFL), t_end (s), and the zones: levels
+    (resolution.levels, 0 for a uniform case) and zones (one (x0, x1, y0, y1) in m per level
+    above the coarsest, as the case gives them, before the solver's outward snap)."""
 
     def __init__(self, path):
         self.path = path
@@ -199,6 +201,11 @@ class Config:
         self.dt = self._real("time", "dt", 0.0)
         self.t_end = self._real("time", "t_end")
         self.name = self._p.get("case", "name", fallback="")
+        self.levels = int(self._real("resolution", "levels", 0.0))
+        self.zones = [tuple((self.centre_x if e < 2 else self.centre_y) +
+                            self._real("resolution", f"zone{k + 1}_{a}_over_d") * self.d
+                            for e, a in enumerate(("x0", "x1", "y0", "y1")))
+                      for k in range(self.levels)]
         if not (self.d > 0 and self.d_over_dx > 0):
             raise PostError(f"{path}: geometry.d = {self.d:g}, d_over_dx = {self.d_over_dx:g} "
                             "(allowed: > 0)")

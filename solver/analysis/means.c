@@ -13,7 +13,9 @@
  * 0.5 dx), so every particle now within re_p <= re_max was within re_p + 0.5 dx at the
  * build and is found. Particles that left as ghosts in the step are skipped by type; ghosts
  * refilled at the piston in the step are not seen until the next build (the piston band is
- * no place for a mean).
+ * no place for a mean), nor are the children of a split in the step, or a merge's particle
+ * moved to its block's centre where its slot's cell no longer covers it (probes within a
+ * reach of a zone's edge: tests/test_post.py compares the snapshots' path beyond them).
  *
  * Each probe gathers into its own slot (no atomics) and the sums of a probe run in the fixed
  * cell-scan order of neighbours_query, so the result is the same for any thread count.
@@ -260,7 +262,7 @@ enum mps_status means_create(const struct sim *s, struct means **out, struct rep
 			c->name, h, c->means_x_min, c->means_x_max, c->means_y_min, c->means_y_max);
 	}
 	/* the finest level's: a probe takes its own level's (probe_radius) */
-	const double radius = c->means_radius_over_dx * dx / (double)(1 << s->dom.geo.levels);
+	const double radius = c->means_radius_over_dx * dx / (double)(1 << c->resolution_levels);
 	if (c->means_radius_over_dx * dx > s->dom.re_max * (1.0 + 1e-12)) {
 		return report_fail(
 			r, MPS_ERR_INPUT,
@@ -354,17 +356,21 @@ enum mps_status means_create(const struct sim *s, struct means **out, struct rep
 /* ---- sampling ---------------------------------------------------------------------------- */
 
 /* A probe's radius with zones: means.radius_over_dx times the spacing of the finest level
- * whose zone (the snapped box) holds it, so a probe in a zone of spacing l averages over
- * re_p l as a uniform run at l does; with the coarsest dx everywhere a probe in the finest
- * of two zones averaged over four times the radius (the centreline's least u, and the
- * recirculation length with it, smoothed: docs/validation.md, "Variable resolution"). */
-static double probe_radius(const struct geometry *g, double finest, double x, double y)
+ * whose zone, as the case gives it (resolution.zone*_over_d, not the outward snap, so that
+ * pipelines/mpspost/probes.py takes the same radius from config.ini), holds it. A probe in a
+ * zone of spacing l then averages over re_p l as a uniform run at l does; with the coarsest
+ * dx everywhere a probe in the finest of two zones averaged over four times the radius (the
+ * centreline's least u, and the recirculation length with it, smoothed: docs/validation.md,
+ * "Variable resolution"). */
+static double probe_radius(const struct config *c, double finest, double x, double y)
 {
-	int k = g->levels;
-	while (k > 0 && !(x >= g->zone[k - 1][0] && x <= g->zone[k - 1][1] &&
-			  y >= g->zone[k - 1][2] && y <= g->zone[k - 1][3]))
+	const double(*z)[4] = c->zone_over_d;
+	const double u = (x - c->centre_x) / c->d, v = (y - c->centre_y) / c->d;
+	int k = c->resolution_levels;
+	while (k > 0 && !(u >= z[k - 1][0] && u <= z[k - 1][1] && v >= z[k - 1][2] &&
+			  v <= z[k - 1][3]))
 		k--;
-	return finest * (double)(1 << (g->levels - k));
+	return finest * (double)(1 << (c->resolution_levels - k));
 }
 
 void means_sample(struct means *m, const struct sim *s)
@@ -378,8 +384,7 @@ void means_sample(struct means *m, const struct sim *s)
 	const struct neighbours *nb = s->nb;
 	const size_t nx = m->nx, n = m->nx * m->ny, cap = m->qcap;
 	const double x0 = m->x0, y0 = m->y0, h = m->h, finest = m->radius;
-	const struct geometry *g = &s->dom.geo;
-	const int sized = g->levels > 0;
+	const int sized = c->resolution_levels > 0;
 	double *sum_u = m->sum_u, *sum_v = m->sum_v, *sum_p = m->sum_p;
 	int64_t *count = m->count;
 	uint32_t *qbuf = m->qbuf;
@@ -396,7 +401,7 @@ void means_sample(struct means *m, const struct sim *s)
 #pragma omp for schedule(static)
 		for (size_t k = 0; k < n; k++) {
 			const double x = x0 + (double)(k % nx) * h, y = y0 + (double)(k / nx) * h;
-			const double re = sized ? probe_radius(g, finest, x, y) : finest;
+			const double re = sized ? probe_radius(c, finest, x, y) : finest;
 			size_t found = neighbours_query(nb, p, x, y, re, buf, cap);
 			if (found > cap) {
 				dropped++;
