@@ -6,9 +6,9 @@
  *     (Pa), each the Shepard interpolation of the fluid particles within the radius
  *     re_p = means.radius_over_dx dx with the Zhang-Wan weight W(r; re_p) (paper eq. 3):
  *         f(x) = sum_j W(|r_j - x|) f_j / sum_j W(|r_j - x|)     (fluid j only);
- *     with zones (resolution.levels) dx is the spacing of the finest level whose zone holds
- *     the probe and each weight is V_j W (V_j = l_j^2), so a probe in a zone averages as a
- *     uniform run at that zone's spacing does;
+ *     with zones (resolution.levels) dx is the spacing of the finest level whose zone, as
+ *     the case gives it, holds the probe and each weight is V_j W (V_j = l_j^2), so a probe
+ *     in a zone averages as a uniform run at that zone's spacing does;
  *     a probe with no fluid within re_p (inside the body, the walls, the piston) takes no
  *     sample that time, and each probe keeps its own count;
  *   - on the body surface: P of every first-layer body particle (MPS_WALL1, MPS_WALL_BODY),
