@@ -65,7 +65,7 @@ def shepard(px, py, values, qx, qy, re, volume=None):
                 a[at] = b
             sw[at] = w
         return [a.reshape(qshape) for a in out], sw.reshape(qshape)
-    re = float(rq[0]) if rq.size else float(np.max(re))
+    re = float(rq[0]) if rq.size else 0.0  # no probes: the radius is never used
     px = np.asarray(px, float)
     py = np.asarray(py, float)
     nq = qx.size
