@@ -13,7 +13,12 @@
  *    too small `cap` still returns the full count and writes only cap entries;
  *  - max_per = largest brute-force count builds; one less is MPS_ERR_CAPACITY with *worst a
  *    particle whose brute-force count exceeds max_per;
- *  - lists are identical, in order, with 1 and with several OpenMP threads;
+ *  - after neighbours_split, each list is the unsplit one partitioned (the partners within
+ *    the inner cut-off first, brute force deciding which), each part in the unsplit order,
+ *    and neighbours_span walks the inner part exactly up to the inner radius; the same with
+ *    each particle's cut-off and radius scaled by 1, 1/2 or 1/4 (neighbours_scale_inner);
+ *  - lists are identical, in order, with 1 and with several OpenMP threads (the scaled
+ *    split's);
  *  - a periodic box of exactly 3 cells per direction (the smallest allowed) is still right,
  *    and fewer than 3 is MPS_ERR_INPUT.
  * All comparisons are exact: both sides compute the same separations in the same way. */
@@ -182,6 +187,7 @@ static void check_threads(const struct neighbours *nb, const struct particles *p
 		abort();
 	if (nb->inner_cutoff < nb->cutoff)
 		neighbours_split(one, nb->inner_cutoff, nb->inner_radius);
+	neighbours_scale_inner(one, nb->inner_scale);
 	if (neighbours_build(one, p, &worst) != MPS_OK)
 		abort();
 	omp_set_num_threads(threads);
@@ -199,24 +205,33 @@ static void check_threads(const struct neighbours *nb, const struct particles *p
 
 /* After neighbours_split: the same sets; the first inner[i] entries are the unsplit list's
  * partners within the inner cut-off (brute force decides which) in the unsplit order, the
- * rest its other partners in the unsplit order. */
-static void check_split(struct neighbours *nb, const struct particles *p, const char *name)
+ * rest its other partners in the unsplit order. With scale (neighbours_scale_inner, as
+ * particles of several sizes take it) the same with i's inner cut-off and radius times
+ * scale[i]. */
+static void check_split(struct neighbours *nb, const struct particles *p, const double *scale,
+			const char *name)
 {
 	static uint32_t whole[N * MAX_PER], got[MAX_PER], want[N];
 	static uint32_t start[N + 1];
 	size_t worst;
+	neighbours_split(nb, nb->cutoff, 0.0); /* the unsplit lists first */
+	neighbours_scale_inner(nb, NULL);
+	CHECK(neighbours_build(nb, p, &worst) == MPS_OK, "%s: unsplit build failed", name);
 	start[0] = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		memcpy(whole + start[i], neighbours_of(nb, i), nb->count[i] * sizeof *whole);
 		start[i + 1] = start[i] + nb->count[i];
 	}
-	double inner = 0.55 * nb->cutoff;
-	neighbours_split(nb, inner, 0.45 * nb->cutoff);
+	const double inner0 = 0.55 * nb->cutoff, radius0 = 0.45 * nb->cutoff;
+	neighbours_split(nb, inner0, radius0);
+	neighbours_scale_inner(nb, scale);
 	CHECK(neighbours_build(nb, p, &worst) == MPS_OK, "%s: split build failed", name);
-	size_t bad_order = 0, bad_inner = 0, bad_span = 0;
+	size_t bad_order = 0, bad_inner = 0, bad_span = 0, scaled = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_GHOST)
 			continue;
+		const double si = scale ? scale[i] : 1.0, inner = inner0 * si, radius = radius0 * si;
+		scaled += si != 1.0;
 		const uint32_t *li = neighbours_of(nb, i);
 		uint32_t in = 0, out = nb->inner[i], n = start[i + 1] - start[i];
 		bad_order += nb->count[i] != n;
@@ -231,13 +246,16 @@ static void check_split(struct neighbours *nb, const struct particles *p, const 
 		size_t nw = brute(&nb->box, p, p->x[i], p->y[i], inner, i, want);
 		memcpy(got, li, nb->inner[i] * sizeof *got);
 		bad_inner += !same_set(got, nb->inner[i], want, nw);
-		bad_span += neighbours_span(nb, i, 0.45 * nb->cutoff) != nb->inner[i] ||
-			    neighbours_span(nb, i, 0.46 * nb->cutoff) != nb->count[i];
+		bad_span += neighbours_span(nb, i, radius) != nb->inner[i] ||
+			    neighbours_span(nb, i, nextafter(radius, 1.0)) != nb->count[i];
 	}
-	CHECK(bad_order == 0, "%s: %zu split lists are not the unsplit order partitioned", name,
-	      bad_order);
-	CHECK(bad_inner == 0, "%s: %zu inner parts differ from brute force", name, bad_inner);
-	CHECK(bad_span == 0, "%s: %zu spans wrong", name, bad_span);
+	CHECK(!scale || scaled > p->count / 2, "%s: the scaled split scaled %zu lists", name,
+	      scaled);
+	CHECK(bad_order == 0, "%s: %zu split lists are not the unsplit order partitioned%s", name,
+	      bad_order, scale ? " (scaled)" : "");
+	CHECK(bad_inner == 0, "%s: %zu inner parts differ from brute force%s", name, bad_inner,
+	      scale ? " (scaled)" : "");
+	CHECK(bad_span == 0, "%s: %zu spans wrong%s", name, bad_span, scale ? " (scaled)" : "");
 }
 
 static void run_case(struct particles *p, const struct box *b, double cutoff, size_t n,
@@ -253,7 +271,11 @@ static void run_case(struct particles *p, const struct box *b, double cutoff, si
 	size_t largest = check_lists(nb, p, name);
 	check_queries(nb, p, name, seed + 1);
 	check_threads(nb, p, name);
-	check_split(nb, p, name);
+	check_split(nb, p, NULL, name);
+	static double scale[N]; /* three sizes: 1, 1/2, 1/4 of the coarsest */
+	for (size_t i = 0; i < p->count; i++)
+		scale[i] = 1.0 / (double)(1u << (i % 3));
+	check_split(nb, p, scale, name);
 	check_threads(nb, p, name);
 	neighbours_destroy(&nb);
 	check_capacity(b, p, cutoff, largest, name);

@@ -31,7 +31,10 @@
  *     coarse correction. Blocks are fixed runs of GS_BLOCK rows, independent of the thread
  *     count: inside a block the sweep uses the newest values, across blocks the values from
  *     before the sweep (hybrid Gauss-Seidel with a fixed partition), so results are identical
- *     for any number of threads. The pre-sweep starts from zero and skips the zero terms.
+ *     for any number of threads; the threads take the blocks in turn (blk mod threads), so
+ *     that a level of a few blocks (35,000 fine rows on the zoned square cylinder: four
+ *     whole blocks and a part) does not leave one thread with three and the other with one
+ *     and a part. The pre-sweep starts from zero and skips the zero terms.
  *     The fine level's smoother and restriction read the matrix values rounded to float (a
  *     copy made in amg_setup; sums in double): a third fewer bytes per entry in the cycle's
  *     three fine passes, which bound its speed at D/dx >= 15. The cycle is then the exact one
@@ -478,7 +481,7 @@ static void smooth(const struct level *L, const double *b, double *x, int backwa
 	const float *fv = L->fval;
 	double *old = L->old;
 	memcpy(old, x, n * sizeof *x);
-#pragma omp parallel for if (n > PAR_MIN) schedule(static)
+#pragma omp parallel for if (n > PAR_MIN) schedule(static, 1) /* whole blocks in turn */
 	for (size_t blk = 0; blk < nblk; blk++) {
 		size_t lo = blk * GS_BLOCK, hi = lo + GS_BLOCK < n ? lo + GS_BLOCK : n;
 		for (size_t q = lo; q < hi; q++) {
@@ -501,7 +504,7 @@ static void smooth_from_zero(const struct level *L, const double *b, double *x)
 	size_t n = L->n, nblk = (n + GS_BLOCK - 1) / GS_BLOCK;
 	const uint32_t *col = L->col;
 	const double *val = L->val;
-#pragma omp parallel for if (n > PAR_MIN) schedule(static)
+#pragma omp parallel for if (n > PAR_MIN) schedule(static, 1) /* whole blocks in turn */
 	for (size_t blk = 0; blk < nblk; blk++) {
 		size_t lo = blk * GS_BLOCK, hi = lo + GS_BLOCK < n ? lo + GS_BLOCK : n;
 		for (size_t i = lo; i < hi; i++) {

@@ -178,7 +178,6 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 		nb->cell_x[q] = p->x[j], nb->cell_y[q] = p->y[j];
 	}
 
-	const double ri2 = nb->inner_cutoff * nb->inner_cutoff;
 	const uint32_t max_per = (uint32_t)nb->max_per;
 	const int px = nb->box.periodic_x, py = nb->box.periodic_y, ncx = nb->ncx, ncy = nb->ncy;
 	const double lx = nb->box.lx, ly = nb->box.ly, wx = cell_w(nb, 0), wy = cell_w(nb, 1);
@@ -190,6 +189,8 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 		uint32_t c = nb->cell_of[i];
 		uint32_t k = 0, in = 0; /* all partners, inner ones (written from the front) */
 		const double rci = nb->reach ? nb->reach[i] : nb->cutoff, rci2 = rci * rci;
+		const double ric = nb->inner_scale ? nb->inner_cutoff * nb->inner_scale[i] : nb->inner_cutoff;
+		const double ri2 = ric * ric;
 		if (c != UINT32_MAX) {
 			int cx = (int)(c % (uint32_t)ncx), cy = (int)(c / (uint32_t)ncx);
 			uint32_t *li = nb->list + i * nb->max_per;

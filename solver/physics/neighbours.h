@@ -71,6 +71,8 @@ struct neighbours {
 	uint32_t *list;       /* capacity * max_per */
 	const double *reach;  /* NULL: every list to the cut-off; else i's list to reach[i] (m,
 				 <= cutoff): particles of several sizes (neighbours_set_reach) */
+	const double *inner_scale; /* NULL: one inner cut-off and radius; else i's times
+				      inner_scale[i] (neighbours_scale_inner) */
 };
 
 enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
@@ -97,6 +99,17 @@ static inline void neighbours_set_reach(struct neighbours *nb, const double *rea
 	nb->reach = reach;
 }
 
+/* Lists built from now on split i's at inner_cutoff * scale[i], and an operator radius up
+ * to inner_radius * scale[i] walks only that part at i (the caller keeps the array alive
+ * and current; NULL: the one split of neighbours_split): particles of several sizes, whose
+ * short radii scale with their spacing (scale = l_i over the coarsest spacing), so that a
+ * fine particle's density, gradient and divergence visit a third of its list as on one
+ * size, not the whole of it. */
+static inline void neighbours_scale_inner(struct neighbours *nb, const double *scale)
+{
+	nb->inner_scale = scale;
+}
+
 /* Rebuild the grid and every list from the current positions. On MPS_ERR_CAPACITY,
  * *worst receives the slot of a particle with too many neighbours. */
 enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p,
@@ -121,7 +134,8 @@ static inline const uint32_t *neighbours_of(const struct neighbours *nb, size_t 
 /* How many entries of i's list an operator of this radius must visit. */
 static inline uint32_t neighbours_span(const struct neighbours *nb, size_t i, double radius)
 {
-	return radius <= nb->inner_radius ? nb->inner[i] : nb->count[i];
+	const double inner = nb->inner_scale ? nb->inner_radius * nb->inner_scale[i] : nb->inner_radius;
+	return radius <= inner ? nb->inner[i] : nb->count[i];
 }
 
 /* The separation (dx, dy) of two positions (second minus first, given as their coordinate

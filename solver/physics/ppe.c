@@ -556,6 +556,7 @@ static void precondition(struct ppe *s, enum mps_ppe_solver m, const double *r, 
 static void remove_mean(struct ppe *s, double *v, size_t n)
 {
 	double mean = sum(s, v, n) / (double)n;
+#pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < n; i++)
 		v[i] -= mean;
 }
@@ -593,10 +594,12 @@ static void cg(struct ppe *s, enum mps_ppe_solver m, const double *b, double *x,
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < n; i++)
 		s->r[i] = b[i] - s->q[i];
-	precondition(s, m, s->r, s->z);
-	memcpy(s->d, s->z, n * sizeof(double));
-	double rz = dot(s, s->r, s->z, n);
-	double rnorm = sqrt(dot(s, s->r, s->r, n));
+	double rnorm = sqrt(dot(s, s->r, s->r, n)), rz = 0.0;
+	if (rnorm > s->tol * bnorm) { /* else no iteration needs z (ppe_correct's start) */
+		precondition(s, m, s->r, s->z);
+		memcpy(s->d, s->z, n * sizeof(double));
+		rz = dot(s, s->r, s->z, n);
+	}
 	int it = 0;
 	while (rnorm > s->tol * bnorm && it < s->max_iter) {
 		spmv(a, s->d, s->q);
@@ -785,11 +788,14 @@ static void defect_rows(struct ppe *s, const struct particles *p, const uint8_t 
 			const struct ppe_defect *df, const double *x, double dirichlet, double *out)
 {
 	const struct ppe_csr *a = &s->a;
+#pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++)
 		df->xp[i] = role[i] == PPE_UNKNOWN ? 0.0 : role[i] == PPE_DIRICHLET ? dirichlet : 0.0;
+#pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < a->n; r++)
 		df->xp[a->particle[r]] = x[r];
 	df->apply(df->ctx, df->xp, df->dp);
+#pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < a->n; r++)
 		out[r] = df->dp[a->particle[r]];
 }
@@ -821,12 +827,14 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 	double *V = mem, *Z = V + (m + 1) * n, *x = Z + m * n, *w = x + n;
 	double *H = w + n, *cs = H + (m + 1) * m, *sn = cs + (m + 1), *g = sn + (m + 1);
 	double *y = g + (m + 1);
+#pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++)
 		x[r] = pressure[a->particle[r]];
 	/* r0 = b - A x + D(x) at the full field (Dirichlet rows at p_out) */
 	defect_rows(s, p, role, df, x, p_out, w);
 	spmv(a, x, V);
 	double bnorm = sqrt(dot(s, a->b, a->b, n));
+#pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++)
 		V[r] = a->b[r] - V[r] + w[r];
 	if (s->singular)
@@ -836,6 +844,7 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 	size_t k = 0;
 	int inner = 0;
 	if (beta > target) {
+#pragma omp parallel for schedule(static)
 		for (size_t r = 0; r < n; r++)
 			V[r] /= beta;
 		memset(g, 0, (m + 1) * sizeof *g);
@@ -861,6 +870,7 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 				remove_mean(s, zk, n);
 			defect_rows(s, p, role, df, zk, 0.0, w); /* K' z = A z - D(z) */
 			spmv(a, zk, vn);
+#pragma omp parallel for schedule(static)
 			for (size_t r = 0; r < n; r++)
 				vn[r] -= w[r];
 			if (s->singular) /* the Krylov space in the range of the singular A */
@@ -868,14 +878,17 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 			for (size_t j = 0; j <= k; j++) { /* modified Gram-Schmidt */
 				double h = dot(s, vn, V + j * n, n);
 				H[j * m + k] = h;
+#pragma omp parallel for schedule(static)
 				for (size_t r = 0; r < n; r++)
 					vn[r] -= h * V[j * n + r];
 			}
 			double hn = sqrt(dot(s, vn, vn, n));
 			H[(k + 1) * m + k] = hn;
-			if (hn > 0.0)
+			if (hn > 0.0) {
+#pragma omp parallel for schedule(static)
 				for (size_t r = 0; r < n; r++)
 					vn[r] /= hn;
+			}
 			for (size_t j = 0; j < k; j++) { /* the earlier rotations on column k */
 				double h0 = H[j * m + k], h1 = H[(j + 1) * m + k];
 				H[j * m + k] = cs[j] * h0 + sn[j] * h1;
@@ -896,8 +909,10 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 				v -= H[j * m + c] * y[c];
 			y[j] = H[j * m + j] != 0.0 ? v / H[j * m + j] : 0.0;
 		}
-		for (size_t j = 0; j < k; j++)
-			for (size_t r = 0; r < n; r++)
+		/* x += Z y, each x[r] summed in j's order */
+#pragma omp parallel for schedule(static)
+		for (size_t r = 0; r < n; r++)
+			for (size_t j = 0; j < k; j++)
 				x[r] += y[j] * Z[j * n + r];
 		if (s->singular)
 			remove_mean(s, x, n);
@@ -905,6 +920,7 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 	/* the consistent system's true residual */
 	defect_rows(s, p, role, df, x, p_out, w);
 	spmv(a, x, V);
+#pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++)
 		V[r] = a->b[r] - V[r] + w[r];
 	if (s->singular)
@@ -912,6 +928,7 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 	st->residual = sqrt(dot(s, V, V, n)) / (bnorm > 0.0 ? bnorm : 1.0);
 	st->converged = st->residual <= 10.0 * tol;
 	st->iterations = (int)k, st->inner_iterations = inner;
+#pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++)
 		pressure[a->particle[r]] = x[r];
 	free(mem);

@@ -92,7 +92,7 @@ static enum mps_status workspace_create(struct workspace *w, size_t cap, int siz
 {
 	if (sized) {
 		double **more[] = {&w->re_at,   &w->vol_at,  &w->row_factor,
-				   &w->re_n_at, &w->re_g_at, &w->reach};
+				   &w->re_n_at, &w->re_g_at, &w->reach, &w->scale};
 		for (size_t k = 0; k < sizeof more / sizeof more[0]; k++)
 			if (!(*more[k] = calloc(cap, sizeof(double))))
 				return MPS_ERR_SYSTEM;
@@ -122,7 +122,7 @@ static void workspace_destroy(struct workspace *w)
 	free(w->ecs_density), free(w->ecs_rate);
 	free(w->role), free(w->perm), free(w->permute_buf);
 	free(w->mixed), free(w->re_at), free(w->vol_at), free(w->row_factor);
-	free(w->re_n_at), free(w->re_g_at), free(w->reach);
+	free(w->re_n_at), free(w->re_g_at), free(w->reach), free(w->scale);
 	memset(w, 0, sizeof *w);
 }
 
@@ -160,8 +160,10 @@ static enum mps_status solver_parts_create(struct sim *s, struct report *rep)
 			dom->cfg.ppe_laplacian, &s->ppe);
 	if (rc == MPS_OK)
 		rc = workspace_create(&s->work, cap, dom->geo.levels > 0);
-	if (rc == MPS_OK && s->work.reach)
+	if (rc == MPS_OK && s->work.reach) {
 		neighbours_set_reach(s->nb, s->work.reach);
+		neighbours_scale_inner(s->nb, s->work.scale);
+	}
 	if (rc != MPS_OK)
 		return report_fail(rep, rc, "%s: out of memory for the solver's arrays of %zu "
 				   "particles", dom->cfg.name, cap);
@@ -192,7 +194,7 @@ enum mps_status sim_create(const struct config *cfg, struct sim **out, struct re
 	/* initial number density, for output and diagnostics */
 	size_t worst = 0;
 	if (s->work.reach)
-		sizes_reach(dom, s->p, s->work.reach);
+		sizes_reach(dom, s->p, s->work.reach, s->work.scale);
 	if (neighbours_build(s->nb, s->p, &worst) == MPS_OK) {
 		const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
 		if (dom->geo.levels > 0)
@@ -253,8 +255,8 @@ void sim_memory_estimate(const struct domain *dom, int threads, struct sim_memor
 	m->neighbours = cap * (double)MEM_NEIGHBOURS + active * slots * sizeof(uint32_t) +
 			cells * sizeof(uint32_t);
 	m->workspace = cap * (double)MEM_WORKSPACE;
-	if (g->levels > 0) /* sim_sizes.h: mixed and six arrays (re_at .. reach) */
-		m->workspace += cap * (6.0 * sizeof(double) + 1.0);
+	if (g->levels > 0) /* sim_sizes.h: mixed and seven arrays (re_at .. scale) */
+		m->workspace += cap * (7.0 * sizeof(double) + 1.0);
 	/* the matrix: allocated for slots + 1 entries a row, but only its filled head (the rows
 	 * are packed) is ever touched */
 	m->ppe = cap * (double)MEM_PPE_VECTORS + nnz * (sizeof(uint32_t) + sizeof(double)) +
@@ -329,7 +331,7 @@ static enum mps_status find_neighbours(const struct domain *dom, struct particle
 		particles_permute(p, w->perm, w->permute_buf);
 	}
 	if (w->reach) /* particles of several sizes: each list to its own reach */
-		sizes_reach(dom, p, w->reach);
+		sizes_reach(dom, p, w->reach, w->scale);
 	size_t worst = 0;
 	enum mps_status rc = neighbours_build(nb, p, &worst);
 	if (rc != MPS_OK)

@@ -68,6 +68,7 @@ struct workspace {
 	double *re_at, *vol_at;      /* m, -: the PPE's radius (re_l l_i/dx) and volume per particle */
 	double *re_n_at, *re_g_at;   /* m: the density's and gradient's radius per particle */
 	double *reach;               /* m: each neighbour list's reach (sizes_reach) */
+	double *scale;               /* l_i / dx: each list's inner split (sizes_reach) */
 	double *row_factor;          /* the PPE row's scale R_i */
 	size_t far_pair[2];          /* sizes_prepare: the first particle with a partner four
 					times finer within their pair radius, and that partner

@@ -24,14 +24,20 @@ static struct mr_sizes mixed_of(const struct domain *dom, const struct particles
 	return (struct mr_sizes){p->l, re / dom->geo.dx, dom->geo.dx, w->mixed};
 }
 
-/* The symmetric solve's tolerance before the consistent one (ppe_correct): on the square
- * cylinder at D/dx 25 at the body, 1e-2 takes 18.4 V-cycles a step in all, 1e-5 22.7, the
- * case's 1e-8 26.9, Cd the same to 1e-5 (docs/method.md 10.7). */
-#define CORRECT_START_TOL 1e-2
+/* The symmetric solve's tolerance before the consistent one (ppe_correct): 1, so that with
+ * AMG-CG it assembles the matrix and builds the AMG but iterates only where the last step's
+ * pressure leaves more than |b| (never in a developed flow: 0.2-0.3 |b| on the square
+ * cylinder), and FGMRES starts from that pressure. On the square at D/dx 25 at the body
+ * (150 steps from a developed wake at 52 D/U, one thread): a symmetric solve to 1e-2 first
+ * took 19.9 V-cycles a step in all, FGMRES alone 17.1 (16-19 iterations, none short of its
+ * tolerance), the forces as close to the solution to 1e-6 (largest Cd difference 0.014
+ * against 0.024); earlier, 1e-5 took 22.7 and the case's 1e-8 26.9 (docs/method.md 10.7). */
+#define CORRECT_START_TOL 1.0
 
 static const struct op_sel fluid_over_active = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE};
 
-void sizes_reach(const struct domain *dom, const struct particles *p, double *reach)
+void sizes_reach(const struct domain *dom, const struct particles *p, double *reach,
+		 double *scale)
 {
 	const struct geometry *g = &dom->geo;
 	const double kmax = dom->re_max / g->dx;
@@ -48,6 +54,7 @@ void sizes_reach(const struct domain *dom, const struct particles *p, double *re
 				partner = 2.0 * l;
 		}
 		reach[i] = p->type[i] == MPS_GHOST ? 0.0 : kmax * 0.5 * (l + partner) + 0.5 * l;
+		scale[i] = l / g->dx; /* as sizes_prepare's a: re_g scale[i] is re_g_at[i] */
 	}
 }
 
@@ -235,7 +242,7 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 		const double ts = domain_source_step(dom, dt, p->l[i]); /* its level's, mps.source_cfl */
 		w->source[i] = r * (-(1.0 - g) * rho / ts * div + g * rho / (ts * ts) * (p->n[i] - n0) / n0);
 	}
-	/* the symmetric solve only starts the consistent one: to CORRECT_START_TOL */
+	/* the symmetric system only starts the consistent one (CORRECT_START_TOL) */
 	struct report why = report_to(NULL);
 	const double tol = ppe_tolerance(ppe, CORRECT_START_TOL);
 	enum mps_status rc = ppe_solve(ppe, p, nb, &m, w->role, w->source, cfg->p_out, cfg->eps_rel,

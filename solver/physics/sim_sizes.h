@@ -26,8 +26,11 @@
 /* Each particle's neighbour-list reach (m, before the build): the largest operator's pair
  * radius k_max (l_i + l_j)/2 with the coarsest l_j it can meet (twice its own within that
  * radius of its zone's edge, else its own: zones nest one level at a time), plus half its
- * spacing for the step's motion (the step is the finest level's). */
-void sizes_reach(const struct domain *dom, const struct particles *p, double *reach);
+ * spacing for the step's motion (the step is the finest level's); and its spacing over the
+ * coarsest, by which the list's inner split scales (neighbours_scale_inner: the short radii
+ * re_n, re_g times it are the radii the one-size rows take, sizes_prepare). */
+void sizes_reach(const struct domain *dom, const struct particles *p, double *reach,
+		 double *scale);
 
 /* The step's mixed rows and per-particle radii and volumes (after the neighbour build), and
  * w->far_pair: a particle with a partner four times finer within their pair radius, which
