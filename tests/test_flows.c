@@ -557,10 +557,11 @@ static void strays_merge(void)
  * / 40 / 80), one particle of the finest level moved outside zone 1, half-way between coarse
  * nodes. (a) Stepped as it is, the step stops at once with MPS_ERR_NUMERICAL naming the
  * refinement and the moved particle, four times finer than its neighbour. (b) After one
- * refine_update, the buffer: no particle of level 0 within the pair radius k_max (l_2 +
- * l_0)/2 + l_0/2 of any level-2 particle (all pairs), the fluid's volume and momentum to
- * 1e-12 of theirs, and the next step runs. */
-static void stray_buffer(void)
+ * refine_update it has left the fluid: a ghost, one stray left, no split and no merge, the
+ * fluid's volume less its l^2 and its momentum less its l^2 u (to 1e-12 of the whole), no
+ * particle of level 2 within the pair radius k_max (l_2 + l_0)/2 + l_0/2 of level 0 (all
+ * pairs), and the next step runs. */
+static void stray_leaves(void)
 {
 	const char *sets[] = {ZONE_BOX,
 			      "time.dt=0.15625", "time.t_end=1000", "resolution.levels=2",
@@ -571,7 +572,7 @@ static void stray_buffer(void)
 			      "resolution.zone2_y0_over_d=-0.1", "resolution.zone2_y1_over_d=0.1", NULL};
 	struct config c;
 	test_config(&c, sets);
-	for (int buffered = 0; buffered < 2; buffered++) {
+	for (int refined = 0; refined < 2; refined++) {
 		struct sim *s = NULL;
 		struct report rep = report_to(NULL);
 		CHECK(sim_create(&c, &s, &rep) == MPS_OK, "stray sim_create: %s", rep.last);
@@ -581,26 +582,30 @@ static void stray_buffer(void)
 		const struct geometry *g = &s->dom.geo;
 		const double kmax = s->dom.re_max / g->dx, L = c.length;
 		int64_t id = -1;
+		size_t slot = 0;
 		for (size_t i = 0; i < p->count && id < 0; i++) {
 			if (p->type[i] != MPS_FLUID || refine_level(p->l[i], g->dx) != 2)
 				continue;
 			p->x[i] = c.centre_x + 0.4 * c.d + g->dx * g->offset, id = p->id[i];
-			p->y[i] = c.centre_y + 0.4 * c.d + g->dx * g->offset;
+			p->y[i] = c.centre_y + 0.4 * c.d + g->dx * g->offset, slot = i;
 		}
-		if (!buffered) {
+		if (!refined) {
 			enum mps_status rc = sim_step(s, &rep);
 			char want[64];
 			snprintf(want, sizeof want, "meets id %lld of D/dx 80", (long long)id);
-			printf("stray without its buffer: %s\n", rep.last);
+			printf("stray stepped as it is: %s\n", rep.last);
 			CHECK(rc == MPS_ERR_NUMERICAL && strstr(rep.last, "refinement") &&
 			      strstr(rep.last, want), "stray: status %d, '%s'", (int)rc, rep.last);
 			sim_destroy(&s);
 			continue;
 		}
 		double v0 = 0.0, m0 = 0.0, v1 = 0.0, m1 = 0.0;
-		for (size_t i = 0; i < p->count; i++)
+		for (size_t i = 0; i < p->count; i++) {
+			p->u[i] *= 1.0 + 0.2 * (double)(i % 7); /* a varied momentum */
 			if (p->type[i] == MPS_FLUID)
 				v0 += p->l[i] * p->l[i], m0 += p->l[i] * p->l[i] * p->u[i];
+		}
+		const double vs = p->l[slot] * p->l[slot], ms = vs * p->u[slot];
 		struct refine_counts rc;
 		CHECK(refine_update(g, c.centre_x, c.centre_y, s->nb, kmax, p, &s->counters.next_id,
 				    NULL, &rc) == MPS_OK, "stray: refine_update");
@@ -620,16 +625,21 @@ static void stray_buffer(void)
 				close += dx * dx + dy * dy < r * r;
 			}
 		}
+		const int ghost = p->type[slot] == MPS_GHOST; /* before a split may take the slot */
 		enum mps_status st = sim_step(s, &rep);
-		printf("stray buffered: %zu coarse particles split around it, %zu level-0 particles "
-		       "left within a pair radius of level 2, volume %+.1e, momentum %+.1e; the "
-		       "next step: %s\n", rc.buffered, close, v1 / v0 - 1.0, m1 / m0 - 1.0,
+		printf("stray two levels finer: %zu left (a %s), %zu splits, %zu merges, %zu level-0 "
+		       "particles within a pair radius of level 2, volume %+.1e and momentum %+.1e of "
+		       "the whole less the stray's; the next step: %s\n", rc.left,
+		       ghost ? "ghost" : "particle still", rc.splits, rc.merges,
+		       close, (v1 - (v0 - vs)) / v0, (m1 - (m0 - ms)) / m0,
 		       st == MPS_OK ? "ran" : rep.last);
-		CHECK(rc.buffered > 0 && close == 0, "stray buffer: %zu split, %zu close", rc.buffered,
-		      close);
-		CHECK(fabs(v1 / v0 - 1.0) <= 1e-12 && fabs(m1 / m0 - 1.0) <= 1e-12,
-		      "stray buffer: volume %+.2e, momentum %+.2e", v1 / v0 - 1.0, m1 / m0 - 1.0);
-		CHECK(st == MPS_OK, "stray buffer: the next step: %s", rep.last);
+		CHECK(rc.left == 1 && ghost && rc.splits == 0 && rc.merges == 0 && close == 0,
+		      "stray: %zu left, ghost %d, %zu splits, %zu merges, %zu close", rc.left, ghost,
+		      rc.splits, rc.merges, close);
+		CHECK(fabs((v1 - (v0 - vs)) / v0) <= 1e-12 && fabs((m1 - (m0 - ms)) / m0) <= 1e-12,
+		      "stray: volume %+.2e, momentum %+.2e", (v1 - (v0 - vs)) / v0,
+		      (m1 - (m0 - ms)) / m0);
+		CHECK(st == MPS_OK, "stray: the next step: %s", rep.last);
 		sim_destroy(&s);
 	}
 }
@@ -639,14 +649,14 @@ int main(int argc, char **argv)
 	if (argc > 1 && !strcmp(argv[1], "patch")) { /* the multi-size flows alone */
 		uniform_through_zone();
 		strays_merge();
-		stray_buffer();
+		stray_leaves();
 		taylor_green_patch();
 		poiseuille_zone();
 		return unit_report();
 	}
 	uniform_through_zone();
 	strays_merge();
-	stray_buffer();
+	stray_leaves();
 	taylor_green_patch();
 	poiseuille();
 	poiseuille_zone();

@@ -40,54 +40,35 @@ static int64_t cell_index(double v, double ctr, double h, double o, int64_t n)
 	return c;
 }
 
-enum { BUFFER_SPLIT = 1, BUFFER_KEEP = 2 };
-
-/* The buffer around strays (refine_update): flag[j] BUFFER_SPLIT for the particles of level
- * k - 2 within k_max (l_k + l_{k-2})/2 + l_{k-2} of a particle of level k >= 2, BUFFER_KEEP
- * for those of level k - 1 within one l_{k-2} more (found through the cell grid of the
- * step's start, the positions of now). */
-static enum mps_status buffer_strays(const struct geometry *g, const struct neighbours *nb,
-				     double k_max, const struct particles *p, uint8_t *flag)
+/* The finest strays (refine.h): each fluid particle of level k >= 2 outside zone k by more
+ * than its spacing whose reach k_max (l_k + l_{k-2})/2 + 2 l_{k-2} comes to zone k - 1's
+ * edge leaves the fluid (a ghost); returns how many. */
+static size_t strays_leave(const struct geometry *g, double k_max, struct particles *p,
+			   uint8_t *touched)
 {
-	if (g->levels < 2)
-		return MPS_OK;
-	const size_t cap = 8192;
-	uint32_t *near = NULL;
+	size_t n = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID)
 			continue;
 		const int k = refine_level(p->l[i], g->dx);
-		if (k < 2)
+		if (k < 2 || inside(g->zone[k - 1], p->x[i], p->y[i], p->l[i]))
 			continue;
 		const double lc = g->dx / (double)(1 << (k - 2));
-		const double split = k_max * 0.5 * (p->l[i] + lc) + lc, keep = split + lc;
-		if (inside(g->zone[k - 2], p->x[i], p->y[i], -keep)) /* level k - 2 out of reach */
+		const double reach = k_max * 0.5 * (p->l[i] + lc) + 2.0 * lc;
+		if (inside(g->zone[k - 2], p->x[i], p->y[i], -reach)) /* level k - 2 out of reach */
 			continue;
-		if (!near && !(near = malloc(cap * sizeof *near)))
-			return MPS_ERR_SYSTEM;
-		const double radius = fmin(keep, nb->cutoff);
-		size_t m = neighbours_query(nb, p, p->x[i], p->y[i], radius, near, cap);
-		m = m < cap ? m : cap;
-		for (size_t t = 0; t < m; t++) {
-			const uint32_t j = near[t];
-			if (p->type[j] != MPS_FLUID)
-				continue;
-			const int kj = refine_level(p->l[j], g->dx);
-			double ox, oy;
-			neighbours_separation(nb, p->x[j] - p->x[i], p->y[j] - p->y[i], &ox, &oy);
-			const double r2 = ox * ox + oy * oy;
-			if (kj == k - 2 && r2 < split * split)
-				flag[j] = BUFFER_SPLIT;
-			else if (kj == k - 1 && flag[j] != BUFFER_SPLIT)
-				flag[j] = BUFFER_KEEP;
-		}
+		p->type[i] = MPS_GHOST, p->wall[i] = MPS_WALL_NONE, p->out[i] = 0;
+		p->u[i] = p->v[i] = p->p[i] = p->n[i] = 0.0;
+		p->l[i] = 0.0;
+		if (touched)
+			touched[i] = 1;
+		n++;
 	}
-	free(near);
-	return MPS_OK;
+	return n;
 }
 
 static enum mps_status split_all(const struct geometry *g, struct particles *p, int64_t *next_id,
-				 uint8_t *touched, uint8_t *flag, size_t *splits, size_t *buffered)
+				 uint8_t *touched, size_t *splits)
 {
 	const size_t n = p->count;
 	size_t ghost = 0; /* the next ghost slot to look at */
@@ -95,8 +76,7 @@ static enum mps_status split_all(const struct geometry *g, struct particles *p, 
 		if (p->type[i] != MPS_FLUID)
 			continue;
 		const int k = refine_level(p->l[i], g->dx);
-		const int around = flag[i] == BUFFER_SPLIT;
-		if (k >= g->levels || (!around && !inside(g->zone[k], p->x[i], p->y[i], 0.0)))
+		if (k >= g->levels || !inside(g->zone[k], p->x[i], p->y[i], 0.0))
 			continue;
 		size_t slots[3];
 		for (int c = 0; c < 3; c++) {
@@ -109,13 +89,9 @@ static enum mps_status split_all(const struct geometry *g, struct particles *p, 
 		size_t kids[4];
 		if (mr_split(p, i, slots, next_id, kids) != MPS_OK) /* slots given: cannot fail */
 			return MPS_ERR_CAPACITY;
-		for (int c = 0; c < 4; c++) {
-			if (touched)
-				touched[kids[c]] = 1;
-			flag[kids[c]] = around ? BUFFER_KEEP : 0;
-		}
-		flag[i] = around ? BUFFER_KEEP : 0;
-		(*splits)++, *buffered += (size_t)around;
+		for (int c = 0; c < 4 && touched; c++)
+			touched[kids[c]] = 1;
+		(*splits)++;
 	}
 	return MPS_OK;
 }
@@ -190,8 +166,8 @@ static void merge_strays(const struct geometry *g, const struct neighbours *nb, 
 
 static enum mps_status merge_level(const struct geometry *g, double cx, double cy,
 				   const struct neighbours *nb, int k, struct particles *p,
-				   struct candidate *cand, const uint8_t *flag, int64_t *next_id,
-				   uint8_t *touched, size_t *merges)
+				   struct candidate *cand, int64_t *next_id, uint8_t *touched,
+				   size_t *merges)
 {
 	const struct box *box = &nb->box;
 	const double h = g->dx / (double)(1 << k), o = g->level_offset[k];
@@ -201,7 +177,7 @@ static enum mps_status merge_level(const struct geometry *g, double cx, double c
 	size_t m = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID || refine_level(p->l[i], g->dx) != k + 1 ||
-		    flag[i] == BUFFER_KEEP || inside(g->zone[k], p->x[i], p->y[i], 0.5 * h))
+		    inside(g->zone[k], p->x[i], p->y[i], 0.5 * h))
 			continue;
 		int64_t a = cell_index(p->x[i], cx, h, o, nx), b = cell_index(p->y[i], cy, h, o, ny);
 		double ox, oy; /* the separation from the cell's centre (minimum image) */
@@ -236,18 +212,18 @@ enum mps_status refine_update(const struct geometry *g, double centre_x, double 
 			      const struct neighbours *nb, double k_max, struct particles *p,
 			      int64_t *next_id, uint8_t *touched, struct refine_counts *counts)
 {
-	counts->splits = counts->merges = counts->buffered = 0;
+	counts->splits = counts->merges = counts->left = 0;
 	if (g->levels == 0)
 		return MPS_OK;
-	uint8_t *flag = calloc(p->capacity + 1, 1);
 	struct candidate *cand = malloc((p->capacity + 1) * sizeof *cand);
-	enum mps_status rc = flag && cand ? buffer_strays(g, nb, k_max, p, flag) : MPS_ERR_SYSTEM;
-	if (rc == MPS_OK)
-		rc = split_all(g, p, next_id, touched, flag, &counts->splits, &counts->buffered);
+	if (!cand)
+		return MPS_ERR_SYSTEM;
+	counts->left = strays_leave(g, k_max, p, touched);
+	enum mps_status rc = split_all(g, p, next_id, touched, &counts->splits);
 	for (int k = g->levels - 1; k >= 0 && rc == MPS_OK; k--)
-		rc = merge_level(g, centre_x, centre_y, nb, k, p, cand, flag, next_id, touched,
+		rc = merge_level(g, centre_x, centre_y, nb, k, p, cand, next_id, touched,
 				 &counts->merges);
-	free(cand), free(flag);
+	free(cand);
 	return rc;
 }
 

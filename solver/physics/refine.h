@@ -30,7 +30,7 @@
 
 struct refine_counts {
 	size_t splits, merges;
-	size_t buffered; /* of the splits, those around strays */
+	size_t left;     /* the finest strays that left the fluid */
 };
 
 /* The level of a spacing l against the coarsest spacing dx (0 .. 2). */
@@ -50,12 +50,16 @@ static inline int refine_level(double l, double dx)
  * the parent's or the first's until the next step computes it: the step's checks pass them
  * over).
  * Strays two levels finer than their surroundings: a particle of level k >= 2 that the
- * merges left beside level k - 2 (outside zone k - 1, or near its edge) would meet
- * particles four times its size, which the operators do not take (the square's wake blew
- * up within 20 steps of one). So every particle of level k - 2 within k_max (l_k +
- * l_{k-2})/2 + l_{k-2} of it splits into level k - 1, and no particle of level k - 1 within
- * one l_{k-2} more merges: a buffer of the middle level goes with the stray until it merges
- * or leaves the domain. MPS_ERR_CAPACITY without free slots; MPS_ERR_SYSTEM out of memory. */
+ * merges left outside zone k (by more than its spacing) would meet particles four times its
+ * size where it nears zone k - 1's edge, which the operators do not take (the square's
+ * wake blew up within 20 steps of one). Where its reach k_max (l_k + l_{k-2})/2 + 2 l_{k-2}
+ * comes to that edge it leaves the fluid (a ghost, as a particle past the exit): 1/16 of a
+ * coarsest particle's volume each, the one volume refinement does not conserve. (The
+ * buffer it replaces, the coarse particles around the stray split into the middle level and
+ * those of the middle level kept from merging, went with the stray to the outlet: at Re =
+ * 200 it held 892 particles of the middle level from merging, and the run blew up at the
+ * outlet band at 201.5 D/U; docs/method.md 10.7.)
+ * MPS_ERR_CAPACITY without free slots; MPS_ERR_SYSTEM out of memory. */
 enum mps_status refine_update(const struct geometry *g, double centre_x, double centre_y,
 			      const struct neighbours *nb, double k_max, struct particles *p,
 			      int64_t *next_id, uint8_t *touched,

@@ -839,7 +839,7 @@ enum mps_status sim_step(struct sim *s, struct report *rep)
 					   "step %ld: refinement: fluid particle id %lld of D/dx %g at "
 					   "(x, y) = (%.4g, %.4g) D from the body's centre meets id %lld "
 					   "of D/dx %g, four times finer, which the operators do not "
-					   "take (a stray without its buffer, docs/method.md 10.7)",
+					   "take (a stray that did not leave, docs/method.md 10.7)",
 					   step, (long long)p->id[i], D / p->l[i],
 					   (p->x[i] - dom->cfg.centre_x) / D,
 					   (p->y[i] - dom->cfg.centre_y) / D, (long long)p->id[j],
