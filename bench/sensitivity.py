@@ -6,8 +6,11 @@ usage: bench/sensitivity.py --d-over-u S --from T0 --to T1 [--block B] LABEL=FOR
 Independent of `mpsflow summarize` (its rule picks its own window per run; here every run gets
 the same window, so they compare): Cl is low-passed at f D/U = 0.5 (the averaging rule's
 screen filter, docs/statistics.md) by FFT; St = (number of up-crossings - 1) / (time between
-the first and the last) * D/U; Cd, its pressure and viscous parts and the raw Cl rms are
-averaged over those whole periods.
+the first and the last) * D/U, the crossings within EDGE = 2 D/U (the filter's reach, 1/0.5)
+of the window's ends left out: the FFT's filter is circular, so it joins the window's end to
+its start and put a false crossing there (a 3.96 D/U "period" where the others were
+6.4-6.7, St 1.9 % high over 110-250 D/U at Re = 200); Cd, its pressure and viscous parts and
+the raw Cl rms are averaged over those whole periods.
 St's statistical error: St * s_T / (T sqrt(N)), s_T the standard deviation of the N periods
 about their mean T (independent periods: the error of their sum grows as sqrt(N)); Cd's: the
 standard error of its B D/U block means over the window (block_error; B = 10 unless --block).
@@ -37,6 +40,9 @@ def block_error(t, x, t0, t1, block):
     return float(np.std(means, ddof=1) / np.sqrt(nb))
 
 
+EDGE = 2.0  # D/U: the low-pass filter's reach, 1 / (f D/U = 0.5)
+
+
 def stats(s, du, t0, t1, block=10.0):
     t = s["time_s"] / du
     m = (t >= t0) & (t <= t1)
@@ -49,6 +55,7 @@ def stats(s, du, t0, t1, block=10.0):
     f = np.fft.rfftfreq(len(cl), dt)
     low = np.fft.irfft(np.fft.rfft(cl - cl.mean()) * (f <= 0.5), len(cl)) + cl.mean()
     up = np.nonzero((low[:-1] < 0) & (low[1:] >= 0))[0]
+    up = up[(t[up] >= t0 + EDGE) & (t[up + 1] <= t1 - EDGE)]  # the circular filter's ends
     if len(up) < 3:
         return dict(cd=cd.mean(), cd_err=cd_err, cdp=cdp.mean(), cdv=cdv.mean(),
                     st=float("nan"), st_err=float("nan"), periods=0,
