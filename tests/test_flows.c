@@ -627,9 +627,9 @@ static void stray_leaves(void)
 		}
 		const int ghost = p->type[slot] == MPS_GHOST; /* before a split may take the slot */
 		enum mps_status st = sim_step(s, &rep);
-		printf("stray two levels finer: %zu left (a %s), %zu splits, %zu merges, %zu level-0 "
-		       "particles within a pair radius of level 2, volume %+.1e and momentum %+.1e of "
-		       "the whole less the stray's; the next step: %s\n", rc.left,
+		printf("stray two levels finer: %zu left (a %s), %zu splits, %zu merges, %zu "
+		       "level-0 particles within a pair radius of level 2, volume %+.1e and "
+		       "momentum %+.1e of the whole less the stray's; the next step: %s\n", rc.left,
 		       ghost ? "ghost" : "particle still", rc.splits, rc.merges,
 		       close, (v1 - (v0 - vs)) / v0, (m1 - (m0 - ms)) / m0,
 		       st == MPS_OK ? "ran" : rep.last);

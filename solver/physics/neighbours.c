@@ -189,8 +189,9 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 		uint32_t c = nb->cell_of[i];
 		uint32_t k = 0, in = 0; /* all partners, inner ones (written from the front) */
 		const double rci = nb->reach ? nb->reach[i] : nb->cutoff, rci2 = rci * rci;
-		const double ric = nb->inner_scale ? nb->inner_cutoff * nb->inner_scale[i] : nb->inner_cutoff;
-		const double ri2 = ric * ric;
+		const double ric = nb->inner_scale ? nb->inner_cutoff * nb->inner_scale[i]
+						   : nb->inner_cutoff,
+			     ri2 = ric * ric;
 		if (c != UINT32_MAX) {
 			int cx = (int)(c % (uint32_t)ncx), cy = (int)(c / (uint32_t)ncx);
 			uint32_t *li = nb->list + i * nb->max_per;

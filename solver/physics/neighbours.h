@@ -134,7 +134,8 @@ static inline const uint32_t *neighbours_of(const struct neighbours *nb, size_t 
 /* How many entries of i's list an operator of this radius must visit. */
 static inline uint32_t neighbours_span(const struct neighbours *nb, size_t i, double radius)
 {
-	const double inner = nb->inner_scale ? nb->inner_radius * nb->inner_scale[i] : nb->inner_radius;
+	const double inner = nb->inner_scale ? nb->inner_radius * nb->inner_scale[i]
+					     : nb->inner_radius;
 	return radius <= inner ? nb->inner[i] : nb->count[i];
 }
 

@@ -54,7 +54,7 @@ void sizes_reach(const struct domain *dom, const struct particles *p, double *re
 				partner = 2.0 * l;
 		}
 		reach[i] = p->type[i] == MPS_GHOST ? 0.0 : kmax * 0.5 * (l + partner) + 0.5 * l;
-		scale[i] = l / g->dx; /* as sizes_prepare's a: re_g scale[i] is re_g_at[i] */
+		scale[i] = l / g->dx; /* sizes_prepare's radii are re_n, re_g times it */
 	}
 }
 
@@ -66,7 +66,7 @@ void sizes_prepare(const struct domain *dom, const struct particles *p,
 #pragma omp parallel for schedule(static) reduction(min : far)
 	for (size_t i = 0; i < p->count; i++) {
 		w->mixed[i] = 0;
-		const double a = p->l[i] / dx;
+		const double a = w->scale[i]; /* l_i / dx, sizes_reach's: the lists' inner split */
 		w->re_at[i] = dom->re_l * a;
 		w->re_n_at[i] = dom->re_n * a, w->re_g_at[i] = dom->re_g * a;
 		w->vol_at[i] = a * a;

@@ -32,9 +32,11 @@
 void sizes_reach(const struct domain *dom, const struct particles *p, double *reach,
 		 double *scale);
 
-/* The step's mixed rows and per-particle radii and volumes (after the neighbour build), and
- * w->far_pair: a particle with a partner four times finer within their pair radius, which
- * the refinement's buffer (refine.h) should have prevented; the step stops on it. */
+/* The step's mixed rows and per-particle radii and volumes (after sizes_reach and the
+ * neighbour build: the radii are w->scale times re_n, re_g, re_l, so that a one-size row's
+ * short radius is the lists' inner radius to the bit), and w->far_pair: a particle with a
+ * partner four times finer within their pair radius, which the finest strays' leaving
+ * (refine.h) should have prevented; the step stops on it. */
 void sizes_prepare(const struct domain *dom, const struct particles *p,
 		   const struct neighbours *nb, struct workspace *w);
 
