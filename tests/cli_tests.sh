@@ -513,6 +513,12 @@ resolution)
 		--set resolution.levels=1 --set resolution.zone1_y1_over_d=6
 	refused "zone 2 outside zone 1" "zone2_x1_over_d = 12 (--set:2).*zone 1's x1 edge .*(allowed: zone2_x1_over_d <= " \
 		--set resolution.levels=2 --set resolution.zone2_x1_over_d=12
+	refused "zone 2 within the finest strays' reach of zone 1's edge" \
+		"zone2_y1_over_d = 2.9 (--set:2).*strays' reach.*(allowed: zone2_y1_over_d <= 2.7625)" \
+		--set resolution.levels=2 --set resolution.zone2_y1_over_d=2.9
+	"$bin" check "$c200" --set resolution.levels=2 --set resolution.zone2_x0_over_d=-1.9 \
+		>/dev/null 2>"$work/err"
+	expect "[ $? -eq 0 ]" "zone 2's upstream edge within the transition of zone 1's: accepted (the inflow enters there; no strays leave)"
 	refused "the body outside the finest zone" "zone2_x0_over_d = -0.6 (--set:2).*body's wall layers .*(allowed: zone2_x0_over_d <= " \
 		--set resolution.levels=2 --set resolution.zone2_x0_over_d=-0.6
 	refused "a box the wrong way round" "zone1_y0_over_d = 4 (--set:2) is not below resolution.zone1_y1_over_d = 3" \

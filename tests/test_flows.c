@@ -398,11 +398,12 @@ static void source_step(void)
 }
 
 /* The periodic box of the zone tests: 1 D square at D/dx = 20, uniform flow U = 1e-3 m/s. */
-#define ZONE_BOX                                                                            \
-	"geometry.d=0.1", "geometry.d_over_dx=20", "geometry.length=0.1", "geometry.height=0.1", \
-		"geometry.centre_x=0.05", "geometry.centre_y=0.05",                           \
+#define ZONE_BOX_AT(d_over_dx)                                                              \
+	"geometry.d=0.1", "geometry.d_over_dx=" d_over_dx, "geometry.length=0.1",              \
+		"geometry.height=0.1", "geometry.centre_x=0.05", "geometry.centre_y=0.05",    \
 		"geometry.x_boundary=periodic", "geometry.y_boundary=periodic", "flow.u=1e-3",   \
 		"flow.nu=1e-5", "flow.initial=uniform", "flow.ramp_time=0"
+#define ZONE_BOX ZONE_BOX_AT("20")
 
 /* A lattice in uniform motion through a refined zone (docs/method.md 10.7): the periodic
  * box at D/dx = 20 with a zone at D/dx = 40, U = 1e-3 m/s, carried 0.6 of the box in 240
@@ -553,9 +554,9 @@ static void strays_merge(void)
 	sim_destroy(&s);
 }
 
-/* Strays two levels finer (refine.h, sim_sizes.h far_pair): a box with two zones (D/dx 20
- * / 40 / 80), one particle of the finest level moved outside zone 1, half-way between coarse
- * nodes. (a) Stepped as it is, the step stops at once with MPS_ERR_NUMERICAL naming the
+/* Strays two levels finer (refine.h, sim_sizes.h far_pair): a box with two zones (D/dx 40
+ * / 80 / 160; zone 2 within zone 1 by the strays' margin `mpsflow check` asks, 0.148 D),
+ * one particle of the finest level moved outside zone 1, half-way between coarse nodes. (a) Stepped as it is, the step stops at once with MPS_ERR_NUMERICAL naming the
  * refinement and the moved particle, four times finer than its neighbour. (b) After one
  * refine_update it has left the fluid: a ghost, one stray left, no split and no merge, the
  * fluid's volume less its l^2 and its momentum less its l^2 u (to 1e-12 of the whole), no
@@ -563,13 +564,13 @@ static void strays_merge(void)
  * pairs), and the next step runs. */
 static void stray_leaves(void)
 {
-	const char *sets[] = {ZONE_BOX,
-			      "time.dt=0.15625", "time.t_end=1000", "resolution.levels=2",
+	const char *sets[] = {ZONE_BOX_AT("40"),
+			      "time.dt=0.078125", "time.t_end=1000", "resolution.levels=2",
 			      "resolution.transition_over_dx=3.1",
-			      "resolution.zone1_x0_over_d=-0.28", "resolution.zone1_x1_over_d=0.28",
-			      "resolution.zone1_y0_over_d=-0.28", "resolution.zone1_y1_over_d=0.28",
-			      "resolution.zone2_x0_over_d=-0.1", "resolution.zone2_x1_over_d=0.1",
-			      "resolution.zone2_y0_over_d=-0.1", "resolution.zone2_y1_over_d=0.1", NULL};
+			      "resolution.zone1_x0_over_d=-0.39", "resolution.zone1_x1_over_d=0.39",
+			      "resolution.zone1_y0_over_d=-0.39", "resolution.zone1_y1_over_d=0.39",
+			      "resolution.zone2_x0_over_d=-0.2", "resolution.zone2_x1_over_d=0.2",
+			      "resolution.zone2_y0_over_d=-0.2", "resolution.zone2_y1_over_d=0.2", NULL};
 	struct config c;
 	test_config(&c, sets);
 	for (int refined = 0; refined < 2; refined++) {
@@ -586,13 +587,13 @@ static void stray_leaves(void)
 		for (size_t i = 0; i < p->count && id < 0; i++) {
 			if (p->type[i] != MPS_FLUID || refine_level(p->l[i], g->dx) != 2)
 				continue;
-			p->x[i] = c.centre_x + 0.4 * c.d + g->dx * g->offset, id = p->id[i];
-			p->y[i] = c.centre_y + 0.4 * c.d + g->dx * g->offset, slot = i;
+			p->x[i] = c.centre_x + 0.45 * c.d + g->dx * g->offset, id = p->id[i];
+			p->y[i] = c.centre_y + 0.45 * c.d + g->dx * g->offset, slot = i;
 		}
 		if (!refined) {
 			enum mps_status rc = sim_step(s, &rep);
 			char want[64];
-			snprintf(want, sizeof want, "meets id %lld of D/dx 80", (long long)id);
+			snprintf(want, sizeof want, "meets id %lld of D/dx 160", (long long)id);
 			printf("stray stepped as it is: %s\n", rep.last);
 			CHECK(rc == MPS_ERR_NUMERICAL && strstr(rep.last, "refinement") &&
 			      strstr(rep.last, want), "stray: status %d, '%s'", (int)rc, rep.last);

@@ -116,7 +116,7 @@ static const char *const zone_edge[4] = {"x0", "x1", "y0", "y1"};
 /* Zone k's edge e (0-based) within [lo, hi] over D; else one message naming the key, its
  * origin, what bounds it and the allowed range. */
 static int zone_edge_ok(const struct config *c, const char *file, struct report *rep, int k,
-			int e, double lo, double hi, const char *bound)
+			int e, double lo, double hi, const char *bound, const char *why)
 {
 	const double v = c->zone_over_d[k][e];
 	if (v >= lo - 1e-12 && v <= hi + 1e-12)
@@ -126,12 +126,17 @@ static int zone_edge_ok(const struct config *c, const char *file, struct report 
 		snprintf(allowed, sizeof allowed, "zone%d_%s_over_d <= %.6g", k + 1, zone_edge[e], hi);
 	else
 		snprintf(allowed, sizeof allowed, "zone%d_%s_over_d >= %.6g", k + 1, zone_edge[e], lo);
+	char margin[192];
+	if (why)
+		snprintf(margin, sizeof margin, "%s", why);
+	else
+		snprintf(margin, sizeof margin, "resolution.transition_over_dx = %g coarser spacings, "
+			 "%s, plus one where the edge snaps toward it", c->transition_over_dx,
+			 where(c, OFF(transition_over_dx)).s);
 	report_fail(rep, MPS_ERR_INPUT, "%s: resolution: resolution.zone%d_%s_over_d = %g (%s) "
-		    "puts zone %d's edge within its margin to %s (resolution.transition_over_dx = "
-		    "%g coarser spacings, %s, plus one where the edge snaps toward it) (allowed: "
-		    "%s)", file, k + 1,
-		    zone_edge[e], v, where(c, OFF(zone_over_d[k][e])).s, k + 1, bound,
-		    c->transition_over_dx, where(c, OFF(transition_over_dx)).s, allowed);
+		    "puts zone %d's edge within its margin to %s (%s) (allowed: %s)", file, k + 1,
+		    zone_edge[e], v, where(c, OFF(zone_over_d[k][e])).s, k + 1, bound, margin,
+		    allowed);
 	return 0;
 }
 
@@ -182,20 +187,36 @@ static int zones_ok(const struct config *c, const char *file, struct report *rep
 	const double m1 = (t + 1.0) * dx0 / D, cx = c->centre_x / D, cy = c->centre_y / D;
 	const double band = c->x_boundary == MPS_X_INFLOW_OUTFLOW ? c->outlet_band_over_dx * dx0 / D : 0;
 	char what[96];
-	if (!zone_edge_ok(c, file, rep, 0, 0, -cx + m1, HUGE_VAL, "the inlet") ||
+	if (!zone_edge_ok(c, file, rep, 0, 0, -cx + m1, HUGE_VAL, "the inlet", NULL) ||
 	    !zone_edge_ok(c, file, rep, 0, 1, -HUGE_VAL, c->length / D - band - cx - m1,
-			  c->x_boundary == MPS_X_INFLOW_OUTFLOW ? "the outlet band" : "the domain's end") ||
-	    !zone_edge_ok(c, file, rep, 0, 2, -cy + m1, HUGE_VAL, "the lower wall") ||
-	    !zone_edge_ok(c, file, rep, 0, 3, -HUGE_VAL, c->height / D - cy - m1, "the upper wall"))
+			  c->x_boundary == MPS_X_INFLOW_OUTFLOW ? "the outlet band" : "the domain's end", NULL) ||
+	    !zone_edge_ok(c, file, rep, 0, 2, -cy + m1, HUGE_VAL, "the lower wall", NULL) ||
+	    !zone_edge_ok(c, file, rep, 0, 3, -HUGE_VAL, c->height / D - cy - m1, "the upper wall", NULL))
 		return 0;
 	if (levels == 2) {
+		/* Where the flow can carry the finest particles out of zone 2 (every edge but
+		 * the upstream one of an inflow channel), zone 1's edge also lies beyond the finest
+		 * strays' reach (physics/refine.h): k_max (l_2 + l_0)/2 + 2 l_0 from the edge a stray
+		 * leaves the fluid, so that a block leaving zone 2 has four middle spacings to merge
+		 * first (candidates from half a spacing, strays by nearness from two, one to meet,
+		 * one where zone 2 snaps outward). With zone 2's upper edge at 2 D and zone 1's at 2.5
+		 * D (0.5 D; this margin 0.95 D at D/dx 6.25 / 12.5 / 25) the Re = 200 wake blew up
+		 * 50 steps after --init-from at zone 2's downstream corner (docs/stability.md). */
 		const double m2 = (t + 1.0) * dx0 / 2 / D;
+		const double k = fmax(c->re_l_over_dx, fmax(c->re_n_over_dx, c->re_g_over_dx));
+		const double ms = (k * (0.25 + 1.0) / 2.0 + 2.0 + 4.0 * 0.5) * dx0 / D;
+		char why[192];
+		snprintf(why, sizeof why, "the finest strays' reach k_max (l_2 + l_0)/2 + 2 l_0 and "
+			 "four middle spacings to merge, %.4g D with k_max = %g", ms, k);
 		for (int e = 0; e < 4; e++) {
 			const int upper = e % 2;
+			const int out = e > 0 || c->x_boundary != MPS_X_INFLOW_OUTFLOW;
+			const double m = out ? fmax(m2, ms) : m2;
 			snprintf(what, sizeof what, "zone 1's %s edge", zone_edge[e]);
 			if (!zone_edge_ok(c, file, rep, 1, e,
-					  upper ? -HUGE_VAL : c->zone_over_d[0][e] + m2,
-					  upper ? c->zone_over_d[0][e] - m2 : HUGE_VAL, what))
+					  upper ? -HUGE_VAL : c->zone_over_d[0][e] + m,
+					  upper ? c->zone_over_d[0][e] - m : HUGE_VAL, what,
+					  out && ms > m2 ? why : NULL))
 				return 0;
 		}
 	}
@@ -206,7 +227,7 @@ static int zones_ok(const struct config *c, const char *file, struct report *rep
 		for (int e = 0; e < 4; e++) {
 			const int upper = e % 2;
 			if (!zone_edge_ok(c, file, rep, f, e, upper ? mb : -HUGE_VAL,
-					  upper ? HUGE_VAL : -mb, "the body's wall layers"))
+					  upper ? HUGE_VAL : -mb, "the body's wall layers", NULL))
 				return 0;
 		}
 	}
