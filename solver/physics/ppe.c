@@ -49,6 +49,11 @@ struct ppe {
 	struct projection *proj;
 	uint32_t *pa_start, *pa_col, *pt_start, *pt_col;
 	double *pa_val, *pt_val;
+	/* ppe_correct's FGMRES vectors, kept between steps and grown as the unknowns grow (a
+	 * block allocated each step can come fresh from the kernel each step: 9,900 page faults
+	 * a step on the square's wake, docs/benchmarks.md) */
+	double *correct_mem;
+	size_t correct_len;
 };
 
 enum mps_status ppe_create(size_t capacity, size_t max_per, enum mps_ppe_solver solver,
@@ -117,6 +122,7 @@ void ppe_destroy(struct ppe **ps)
 	projection_destroy(&s->proj);
 	free(s->pa_start), free(s->pa_col), free(s->pa_val);
 	free(s->pt_start), free(s->pt_col), free(s->pt_val);
+	free(s->correct_mem);
 	if (s->cm_started) {
 		cholmod_free_factor(&s->factor, &s->cm);
 		cholmod_free_sparse(&s->pattern, &s->cm);
@@ -820,10 +826,18 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 	double t0 = clock_seconds();
 	/* V: m + 1 Arnoldi vectors, Z: m preconditioned ones, x, w; H (m + 1) x m, Givens c,
 	 * s, g; y */
-	double *mem = malloc(((2 * m + 3) * n + (m + 1) * m + 3 * (m + 1) + m) * sizeof *mem);
-	if (!mem)
-		return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the pressure's correction "
-				   "(%zu unknowns)", n);
+	const size_t len = (2 * m + 3) * n + (m + 1) * m + 3 * (m + 1) + m;
+	if (len > s->correct_len) { /* a quarter more (at most the capacity's), so that a growing
+				     * count reallocates seldom */
+		const size_t most = (2 * m + 3) * s->capacity + (m + 1) * m + 3 * (m + 1) + m;
+		const size_t want = len + len / 4 < most ? len + len / 4 : len > most ? len : most;
+		double *grown = realloc(s->correct_mem, want * sizeof *grown);
+		if (!grown)
+			return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the pressure's "
+					   "correction (%zu unknowns)", n);
+		s->correct_mem = grown, s->correct_len = want;
+	}
+	double *mem = s->correct_mem;
 	double *V = mem, *Z = V + (m + 1) * n, *x = Z + m * n, *w = x + n;
 	double *H = w + n, *cs = H + (m + 1) * m, *sn = cs + (m + 1), *g = sn + (m + 1);
 	double *y = g + (m + 1);
@@ -931,7 +945,6 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 #pragma omp parallel for schedule(static)
 	for (size_t r = 0; r < n; r++)
 		pressure[a->particle[r]] = x[r];
-	free(mem);
 	st->solve_s = clock_seconds() - t0;
 	return MPS_OK;
 }

@@ -122,7 +122,7 @@ static void workspace_destroy(struct workspace *w)
 	free(w->ecs_density), free(w->ecs_rate);
 	free(w->role), free(w->perm), free(w->permute_buf);
 	free(w->mixed), free(w->re_at), free(w->vol_at), free(w->row_factor);
-	free(w->re_n_at), free(w->re_g_at), free(w->reach), free(w->scale);
+	free(w->re_n_at), free(w->re_g_at), free(w->reach), free(w->scale), free(w->defect_mem);
 	memset(w, 0, sizeof *w);
 }
 

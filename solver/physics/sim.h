@@ -70,6 +70,8 @@ struct workspace {
 	double *reach;               /* m: each neighbour list's reach (sizes_reach) */
 	double *scale;               /* l_i / dx: each list's inner split (sizes_reach) */
 	double *row_factor;          /* the PPE row's scale R_i */
+	void *defect_mem;            /* the mixed rows' stencils (sim_sizes.c), kept between steps */
+	size_t defect_len;           /* bytes in defect_mem */
 	size_t far_pair[2];          /* sizes_prepare: the first particle with a partner four
 					times finer within their pair radius, and that partner
 					(SIZE_MAX: none) */

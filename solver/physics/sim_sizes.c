@@ -169,26 +169,37 @@ static void defect(void *ctx, const double *x, double *out)
 	}
 }
 
-/* The stencils of the mixed rows (ctx's arrays allocated here; defect_free). */
+/* The stencils of the mixed rows, in w->defect_mem: kept between steps and grown a quarter
+ * beyond the need (a block allocated each step can come fresh from the kernel each step:
+ * docs/benchmarks.md). */
 static enum mps_status defect_build(const struct domain *dom, const struct particles *p,
-				    const struct neighbours *nb, const struct workspace *w,
+				    const struct neighbours *nb, struct workspace *w,
 				    struct defect_ctx *c)
 {
 	const struct mr_sizes sl = sizes_of(dom, p, dom->re_l);
 	const struct ppe_matrix mat = sized_matrix(dom, w);
 	const double eps = dom->cfg.eps_rel > 0.0 ? dom->cfg.eps_rel : 0.0;
-	size_t m = 0, *rows = malloc((p->count + 1) * sizeof *rows);
-	if (!rows)
-		return MPS_ERR_SYSTEM;
+	const size_t slots = nb->max_per;
+	size_t m = 0;
+	for (size_t i = 0; i < p->count; i++)
+		m += w->role[i] == PPE_UNKNOWN && w->mixed[i];
+	/* val, diag (doubles), rows (size_t), col, cnt (uint32_t): each part 8-byte aligned */
+	const size_t n8 = m * slots + m + p->count + 1, n4 = m * slots + m + 2;
+	const size_t bytes = n8 * 8 + n4 * 4;
+	if (bytes > w->defect_len) {
+		void *grown = realloc(w->defect_mem, bytes + bytes / 4);
+		if (!grown)
+			return MPS_ERR_SYSTEM;
+		w->defect_mem = grown, w->defect_len = bytes + bytes / 4;
+	}
+	double *val = w->defect_mem, *diag = val + m * slots;
+	size_t *rows = (size_t *)(diag + m);
+	uint32_t *col = (uint32_t *)(rows + p->count + 1), *cnt = col + m * slots;
+	m = 0;
 	for (size_t i = 0; i < p->count; i++)
 		if (w->role[i] == PPE_UNKNOWN && w->mixed[i])
 			rows[m++] = i;
-	const size_t slots = nb->max_per;
-	uint32_t *cnt = malloc((m + 1) * sizeof *cnt), *col = malloc((m * slots + 1) * sizeof *col);
-	double *val = malloc((m * slots + 1) * sizeof *val), *diag = malloc((m + 1) * sizeof *diag);
 	*c = (struct defect_ctx){p, rows, m, slots, cnt, col, val, diag};
-	if (!cnt || !col || !val || !diag)
-		return MPS_ERR_SYSTEM;
 #pragma omp parallel for schedule(static)
 	for (size_t k = 0; k < m; k++) {
 		const size_t i = rows[k];
@@ -206,12 +217,6 @@ static enum mps_status defect_build(const struct domain *dom, const struct parti
 		diag[k] = eps * sa;
 	}
 	return MPS_OK;
-}
-
-static void defect_free(struct defect_ctx *c)
-{
-	free((void *)c->rows), free((void *)c->cnt), free((void *)c->col), free((void *)c->val);
-	free((void *)c->diag);
 }
 
 enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
@@ -252,17 +257,14 @@ enum mps_status sizes_pressure(const struct domain *dom, struct particles *p,
 		return report_fail(rep, rc, "%s", why.last);
 	/* the consistent system from the symmetric solution (the grad arrays are free until
 	 * Step 9: the defect's scratch) */
-	struct defect_ctx ctx = {0}; /* all NULL until defect_build allocates */
-	if (defect_build(dom, p, nb, w, &ctx) != MPS_OK) {
-		defect_free(&ctx);
+	struct defect_ctx ctx;
+	if (defect_build(dom, p, nb, w, &ctx) != MPS_OK)
 		return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the consistent "
 				   "pressure's stencils");
-	}
 	const struct ppe_defect df = {defect, &ctx, w->grad_px, w->grad_py};
 	struct ppe_stats cs;
 	rc = ppe_correct(ppe, p, w->role, cfg->p_out, &df, cfg->ppe_corrections,
 			 cfg->ppe_correction_tol, p->p, &cs, &why);
-	defect_free(&ctx);
 	if (rc != MPS_OK)
 		return report_fail(rep, rc, "%s", why.last);
 	st->iterations += cs.inner_iterations, st->solve_s += cs.solve_s;
