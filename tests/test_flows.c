@@ -556,7 +556,8 @@ static void strays_merge(void)
 
 /* Strays two levels finer (refine.h, sim_sizes.h far_pair): a box with two zones (D/dx 40
  * / 80 / 160; zone 2 within zone 1 by the strays' margin `mpsflow check` asks, 0.148 D),
- * one particle of the finest level moved outside zone 1, half-way between coarse nodes. (a) Stepped as it is, the step stops at once with MPS_ERR_NUMERICAL naming the
+ * one particle of the finest level moved outside zone 1, half-way between coarse nodes.
+ * (a) Stepped as it is, the step stops at once with MPS_ERR_NUMERICAL naming the
  * refinement and the moved particle, four times finer than its neighbour. (b) After one
  * refine_update it has left the fluid: a ghost, one stray left, no split and no merge, the
  * fluid's volume less its l^2 and its momentum less its l^2 u (to 1e-12 of the whole), no

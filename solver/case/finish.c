@@ -189,9 +189,11 @@ static int zones_ok(const struct config *c, const char *file, struct report *rep
 	char what[96];
 	if (!zone_edge_ok(c, file, rep, 0, 0, -cx + m1, HUGE_VAL, "the inlet", NULL) ||
 	    !zone_edge_ok(c, file, rep, 0, 1, -HUGE_VAL, c->length / D - band - cx - m1,
-			  c->x_boundary == MPS_X_INFLOW_OUTFLOW ? "the outlet band" : "the domain's end", NULL) ||
+			  c->x_boundary == MPS_X_INFLOW_OUTFLOW ? "the outlet band" : "the domain's end",
+			  NULL) ||
 	    !zone_edge_ok(c, file, rep, 0, 2, -cy + m1, HUGE_VAL, "the lower wall", NULL) ||
-	    !zone_edge_ok(c, file, rep, 0, 3, -HUGE_VAL, c->height / D - cy - m1, "the upper wall", NULL))
+	    !zone_edge_ok(c, file, rep, 0, 3, -HUGE_VAL, c->height / D - cy - m1, "the upper wall",
+			  NULL))
 		return 0;
 	if (levels == 2) {
 		/* Where the flow can carry the finest particles out of zone 2 (every edge but
