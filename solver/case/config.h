@@ -229,5 +229,13 @@ long config_every_steps(double interval, double dt);
 /* Derived numbers used everywhere. */
 static inline double config_dx(const struct config *c) { return c->d / c->d_over_dx; }
 static inline double config_re(const struct config *c) { return c->u * c->d / c->nu; }
+/* The reach of a stray of spacing l_fine among particles of spacing l_coarse (refine.h):
+ * the largest pair radius k_max (l_fine + l_coarse)/2 and two coarse spacings. Where it
+ * comes to the coarse level a stray leaves the fluid (refine.c); `mpsflow check` keeps zone
+ * 2 that far and more inside zone 1 (finish.c). */
+static inline double config_stray_reach(double k_max, double l_fine, double l_coarse)
+{
+	return k_max * 0.5 * (l_fine + l_coarse) + 2.0 * l_coarse;
+}
 
 #endif

@@ -206,7 +206,7 @@ static int zones_ok(const struct config *c, const char *file, struct report *rep
 		 * 50 steps after --init-from at zone 2's downstream corner (docs/stability.md). */
 		const double m2 = (t + 1.0) * dx0 / 2 / D;
 		const double k = fmax(c->re_l_over_dx, fmax(c->re_n_over_dx, c->re_g_over_dx));
-		const double ms = (k * (0.25 + 1.0) / 2.0 + 2.0 + 4.0 * 0.5) * dx0 / D;
+		const double ms = (config_stray_reach(k, dx0 / 4, dx0) + 4.0 * dx0 / 2) / D;
 		char why[192];
 		snprintf(why, sizeof why, "the finest strays' reach k_max (l_2 + l_0)/2 + 2 l_0 and "
 			 "four middle spacings to merge, %.4g D with k_max = %g", ms, k);

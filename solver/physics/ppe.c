@@ -830,7 +830,8 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 	if (len > s->correct_len) { /* a quarter more (at most the capacity's), so that a growing
 				     * count reallocates seldom */
 		const size_t most = (2 * m + 3) * s->capacity + (m + 1) * m + 3 * (m + 1) + m;
-		const size_t want = len + len / 4 < most ? len + len / 4 : len > most ? len : most;
+		const size_t more = len + len / 4 < most ? len + len / 4 : most;
+		const size_t want = more > len ? more : len;
 		double *grown = realloc(s->correct_mem, want * sizeof *grown);
 		if (!grown)
 			return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the pressure's "

@@ -54,7 +54,7 @@ static size_t strays_leave(const struct geometry *g, double k_max, struct partic
 		if (k < 2 || inside(g->zone[k - 1], p->x[i], p->y[i], p->l[i]))
 			continue;
 		const double lc = g->dx / (double)(1 << (k - 2));
-		const double reach = k_max * 0.5 * (p->l[i] + lc) + 2.0 * lc;
+		const double reach = config_stray_reach(k_max, p->l[i], lc);
 		if (inside(g->zone[k - 2], p->x[i], p->y[i], -reach)) /* level k - 2 out of reach */
 			continue;
 		p->type[i] = MPS_GHOST, p->wall[i] = MPS_WALL_NONE, p->out[i] = 0;
