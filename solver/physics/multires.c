@@ -37,32 +37,55 @@ static inline int well_posed(const struct moments *m)
 	return t > 0.0 && det > MR_MIN_ISOTROPY * t * t;
 }
 
+/* The gradient of f at i, and of g (if not NULL) from the same moments. */
+static inline void gradient_at(const struct particles *p, const struct neighbours *nb,
+			       const struct mr_sizes *s, unsigned over, const double *f,
+			       const double *g, size_t i, double *fx, double *fy, double *gx,
+			       double *gy)
+{
+	struct moments m = {0.0, 0.0, 0.0, 0.0};
+	double sx = 0.0, sy = 0.0, tx = 0.0, ty = 0.0;
+	MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & over)
+	{
+		if (q.r2 <= 0.0)
+			continue;
+		double vw = mr_pair_weight(s, i, q.j, q.r2, q.rp);
+		double w = vw / q.r2, df = w * (f[q.j] - f[i]);
+		sx += df * q.dx, sy += df * q.dy;
+		if (g) {
+			double dg = w * (g[q.j] - g[i]);
+			tx += dg * q.dx, ty += dg * q.dy;
+		}
+		m.mxx += w * q.dx * q.dx, m.mxy += w * q.dx * q.dy, m.myy += w * q.dy * q.dy;
+		m.n += vw;
+	}
+	if (well_posed(&m)) {
+		double det = m.mxx * m.myy - m.mxy * m.mxy;
+		*fx = (m.myy * sx - m.mxy * sy) / det;
+		*fy = (m.mxx * sy - m.mxy * sx) / det;
+		if (g)
+			*gx = (m.myy * tx - m.mxy * ty) / det, *gy = (m.mxx * ty - m.mxy * tx) / det;
+	} else {
+		double c = m.n > 0.0 ? 2.0 / m.n : 0.0;
+		*fx = c * sx, *fy = c * sy;
+		if (g)
+			*gx = c * tx, *gy = c * ty;
+	}
+}
+
 void mr_gradient(const struct particles *p, const struct neighbours *nb, const struct mr_sizes *s,
 		 struct op_sel sel, const double *f, double *gx, double *gy)
 {
 	FOR_SELECTED(p, sel, s)
-	{
-		struct moments m = {0.0, 0.0, 0.0, 0.0};
-		double sx = 0.0, sy = 0.0;
-		MR_PAIRS(q, nb, p, i, s, MPS_MASK(p->type[q.j]) & sel.over)
-		{
-			if (q.r2 <= 0.0)
-				continue;
-			double vw = mr_pair_weight(s, i, q.j, q.r2, q.rp);
-			double w = vw / q.r2, df = w * (f[q.j] - f[i]);
-			sx += df * q.dx, sy += df * q.dy;
-			m.mxx += w * q.dx * q.dx, m.mxy += w * q.dx * q.dy, m.myy += w * q.dy * q.dy;
-			m.n += vw;
-		}
-		if (well_posed(&m)) {
-			double det = m.mxx * m.myy - m.mxy * m.mxy;
-			gx[i] = (m.myy * sx - m.mxy * sy) / det;
-			gy[i] = (m.mxx * sy - m.mxy * sx) / det;
-		} else {
-			double c = m.n > 0.0 ? 2.0 / m.n : 0.0;
-			gx[i] = c * sx, gy[i] = c * sy;
-		}
-	}
+		gradient_at(p, nb, s, sel.over, f, NULL, i, &gx[i], &gy[i], NULL, NULL);
+}
+
+void mr_gradient2(const struct particles *p, const struct neighbours *nb,
+		  const struct mr_sizes *s, struct op_sel sel, const double *f, const double *g,
+		  double *fx, double *fy, double *gx, double *gy)
+{
+	FOR_SELECTED(p, sel, s)
+		gradient_at(p, nb, s, sel.over, f, g, i, &fx[i], &fy[i], &gx[i], &gy[i]);
 }
 
 void mr_divergence(const struct particles *p, const struct neighbours *nb,

@@ -86,6 +86,11 @@ void mr_number_density(const struct particles *p, const struct neighbours *nb,
 		       const struct mr_sizes *s, struct op_sel sel, double *n);
 void mr_gradient(const struct particles *p, const struct neighbours *nb, const struct mr_sizes *s,
 		 struct op_sel sel, const double *f, double *gx, double *gy);
+/* The same for two fields from one set of moments per particle (the velocity's
+ * components): each equal to the bit to mr_gradient's. */
+void mr_gradient2(const struct particles *p, const struct neighbours *nb,
+		  const struct mr_sizes *s, struct op_sel sel, const double *f, const double *g,
+		  double *fx, double *fy, double *gx, double *gy);
 void mr_divergence(const struct particles *p, const struct neighbours *nb,
 		   const struct mr_sizes *s, struct op_sel sel, const double *u, const double *v,
 		   double *div);

@@ -142,14 +142,14 @@ static struct ppe_matrix sized_matrix(const struct domain *dom, const struct wor
  * times the least-squares Laplacian; 0 at every other slot. Both are linear with the
  * positions fixed, so each mixed row's stencil is built once a step:
  *     (D x)_i = sum_j d_ij (x_j - x_i) + eps sum_j a_ij x_i,  d_ij = R_i c_ij - a_ij,
- * c_ij the least-squares weights (multires.h), in fixed blocks of the lists' slots. */
+ * c_ij the least-squares weights (multires.h), row k's at start[k] .. start[k + 1]. */
 struct defect_ctx {
 	const struct particles *p;
 	const size_t *rows;   /* the mixed unknown rows' slots */
-	size_t m, slots;      /* rows, entries a block */
-	const uint32_t *cnt;  /* entries of each row's block */
-	const uint32_t *col;  /* m * slots: the partners */
-	const double *val;    /* m * slots: d_ij */
+	size_t m;             /* rows */
+	const size_t *start;  /* m + 1: each row's first entry */
+	const uint32_t *col;  /* the partners */
+	const double *val;    /* d_ij */
 	const double *diag;   /* m: eps sum_j a_ij */
 };
 
@@ -160,18 +160,18 @@ static void defect(void *ctx, const double *x, double *out)
 #pragma omp parallel for schedule(static)
 	for (size_t k = 0; k < c->m; k++) {
 		const size_t i = c->rows[k];
-		const uint32_t *col = c->col + k * c->slots;
-		const double *val = c->val + k * c->slots;
 		double d = c->diag[k] * x[i];
-		for (uint32_t t = 0; t < c->cnt[k]; t++)
-			d += val[t] * (x[col[t]] - x[i]);
+		for (size_t t = c->start[k]; t < c->start[k + 1]; t++)
+			d += c->val[t] * (x[c->col[t]] - x[i]);
 		out[i] = d;
 	}
 }
 
-/* The stencils of the mixed rows, in w->defect_mem: kept between steps and grown a quarter
- * beyond the need (a block allocated each step can come fresh from the kernel each step:
- * docs/benchmarks.md). */
+/* The stencils of the mixed rows, in w->defect_mem: built in blocks of the lists' slots, one
+ * a row (its length unknown before), then packed row after row (the blocks, 328 slots for
+ * about 30 entries at D/dx 25 at the body, span 32 MB and spread each row's entries over a
+ * page of its own: docs/benchmarks.md); kept between steps and grown a quarter beyond the
+ * need (a block allocated each step can come fresh from the kernel each step). */
 static enum mps_status defect_build(const struct domain *dom, const struct particles *p,
 				    const struct neighbours *nb, struct workspace *w,
 				    struct defect_ctx *c)
@@ -183,8 +183,8 @@ static enum mps_status defect_build(const struct domain *dom, const struct parti
 	size_t m = 0;
 	for (size_t i = 0; i < p->count; i++)
 		m += w->role[i] == PPE_UNKNOWN && w->mixed[i];
-	/* val, diag (doubles), rows (size_t), col, cnt (uint32_t): each part 8-byte aligned */
-	const size_t n8 = m * slots + m + p->count + 1, n4 = m * slots + m + 2;
+	/* val, diag (doubles), rows, start (size_t), col (uint32_t): each part 8-byte aligned */
+	const size_t n8 = m * slots + m + p->count + 1 + m + 1, n4 = m * slots + 2;
 	const size_t bytes = n8 * 8 + n4 * 4;
 	if (bytes > w->defect_len) {
 		void *grown = realloc(w->defect_mem, bytes + bytes / 4);
@@ -193,20 +193,19 @@ static enum mps_status defect_build(const struct domain *dom, const struct parti
 		w->defect_mem = grown, w->defect_len = bytes + bytes / 4;
 	}
 	double *val = w->defect_mem, *diag = val + m * slots;
-	size_t *rows = (size_t *)(diag + m);
-	uint32_t *col = (uint32_t *)(rows + p->count + 1), *cnt = col + m * slots;
+	size_t *rows = (size_t *)(diag + m), *start = rows + p->count + 1;
+	uint32_t *col = (uint32_t *)(start + m + 1);
 	m = 0;
 	for (size_t i = 0; i < p->count; i++)
 		if (w->role[i] == PPE_UNKNOWN && w->mixed[i])
 			rows[m++] = i;
-	*c = (struct defect_ctx){p, rows, m, slots, cnt, col, val, diag};
 #pragma omp parallel for schedule(static)
 	for (size_t k = 0; k < m; k++) {
 		const size_t i = rows[k];
 		uint32_t *cj = col + k * slots;
 		double *dv = val + k * slots, sa = 0.0;
 		const size_t n = mr_laplacian_stencil(p, nb, &sl, MPS_MASK_ACTIVE, i, cj, dv, slots);
-		cnt[k] = (uint32_t)n; /* n <= the list's length <= slots */
+		start[k + 1] = n; /* n <= the list's length <= slots */
 		uint32_t t = 0;
 		MR_PAIRS(q, nb, p, i, &sl, MPS_MASK(p->type[q.j]) & MPS_MASK_ACTIVE)
 		{
@@ -216,6 +215,15 @@ static enum mps_status defect_build(const struct domain *dom, const struct parti
 		}
 		diag[k] = eps * sa;
 	}
+	/* packed in row order: row k moves to start[k] <= k slots, after the rows before it */
+	start[0] = 0;
+	for (size_t k = 0; k < m; k++) {
+		const size_t n = start[k + 1];
+		start[k + 1] = start[k] + n;
+		memmove(val + start[k], val + k * slots, n * sizeof *val);
+		memmove(col + start[k], col + k * slots, n * sizeof *col);
+	}
+	*c = (struct defect_ctx){p, rows, m, start, col, val, diag};
 	return MPS_OK;
 }
 
@@ -287,8 +295,7 @@ void sizes_mixed_shift(const struct domain *dom, struct particles *p,
 	const double A = cfg->shift_coefficient, c = 2.0 / dom->n0_g;
 	const struct mr_sizes sg = mixed_of(dom, p, w, dom->re_g);
 	/* the velocity gradient, exact for linear fields across sizes */
-	mr_gradient(p, nb, &sg, fluid_over_active, p->u, ux, uy);
-	mr_gradient(p, nb, &sg, fluid_over_active, p->v, vx, vy);
+	mr_gradient2(p, nb, &sg, fluid_over_active, p->u, p->v, ux, uy, vx, vy);
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] != MPS_FLUID || p->out[i] || !w->mixed[i])
