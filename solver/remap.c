@@ -115,9 +115,13 @@ enum mps_status remap_from_checkpoint(struct sim *s, const char *path, struct re
 			    "domain, body and boundaries; D/dx, dt, radii, wall layers and this "
 			    "run's zones may differ", path);
 	size_t worst = 0;
-	if (rc == MPS_OK && (rc = neighbours_build(src->nb, src->p, &worst)) != MPS_OK)
-		report_fail(r, rc, "%s: too many neighbours round particle %lld of the checkpoint",
-			    path, (long long)src->p->id[worst]);
+	if (rc == MPS_OK && (rc = neighbours_build(src->nb, src->p, &worst)) != MPS_OK) {
+		if (rc == MPS_ERR_SYSTEM)
+			report_fail(r, rc, "%s: no memory for the checkpoint's neighbour lists", path);
+		else
+			report_fail(r, rc, "%s: too many neighbours round particle %lld of the "
+				    "checkpoint", path, (long long)src->p->id[worst]);
+	}
 	if (rc == MPS_OK) {
 		if ((rc = remap_fields(src->p, src->nb, 2.1 * src->dom.geo.dx, s->p, counts)) != MPS_OK)
 			report_fail(r, rc, "%s: no memory for the remap", path);

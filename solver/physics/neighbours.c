@@ -43,9 +43,10 @@ enum mps_status neighbours_create_cells(const struct box *box, double cutoff, do
 	nb->cell_x = calloc(capacity + 1, sizeof(double));
 	nb->cell_y = calloc(capacity + 1, sizeof(double));
 	nb->list = calloc(capacity * max_per + 1, sizeof(uint32_t));
+	nb->start = calloc(capacity + 1, sizeof(size_t));
 	nb->inner_cutoff = cutoff, nb->inner_radius = 0.0;
 	if (!nb->cell_start || !nb->cell_items || !nb->cell_of || !nb->count || !nb->inner ||
-	    !nb->list || !nb->cell_x || !nb->cell_y) {
+	    !nb->list || !nb->start || !nb->cell_x || !nb->cell_y) {
 		neighbours_destroy(&nb);
 		return MPS_ERR_SYSTEM;
 	}
@@ -60,7 +61,7 @@ void neighbours_destroy(struct neighbours **pnb)
 	struct neighbours *nb = *pnb;
 	free(nb->cell_start), free(nb->cell_items), free(nb->cell_of), free(nb->count), free(nb->inner);
 	free(nb->cell_x), free(nb->cell_y);
-	free(nb->list), free(nb);
+	free(nb->list), free(nb->packed), free(nb->start), free(nb);
 	*pnb = NULL;
 }
 
@@ -247,6 +248,21 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 			*worst = (size_t)overflow;
 		return MPS_ERR_CAPACITY;
 	}
+	/* packed: kept between builds and grown a quarter beyond the need */
+	nb->start[0] = 0;
+	for (size_t i = 0; i < p->count; i++)
+		nb->start[i + 1] = nb->start[i] + nb->count[i];
+	const size_t need = nb->start[p->count] + 1;
+	if (need > nb->packed_len) {
+		uint32_t *grown = realloc(nb->packed, (need + need / 4) * sizeof *grown);
+		if (!grown)
+			return MPS_ERR_SYSTEM;
+		nb->packed = grown, nb->packed_len = need + need / 4;
+	}
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < p->count; i++)
+		memcpy(nb->packed + nb->start[i], nb->list + i * nb->max_per,
+		       nb->count[i] * sizeof *nb->packed);
 	return MPS_OK;
 }
 

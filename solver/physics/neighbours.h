@@ -5,8 +5,9 @@
  * own reach covers), then for
  * every active (non-ghost) particle the list of active particles within the cut-off
  * (re_max plus a skin, so that lists built at r^n serve the operators at r*). Lists are
- * stored in fixed slots of max_per entries per particle; a particle with more neighbours is
- * MPS_ERR_CAPACITY (clustering), never silent truncation. Each list is in cell-scan order,
+ * built in fixed slots of max_per entries per particle (a particle with more neighbours is
+ * MPS_ERR_CAPACITY, clustering, never silent truncation), then packed one after another
+ * for the operators to read (docs/benchmarks.md: with zones 328 slots held about 40). Each list is in cell-scan order,
  * so results are the same whatever the thread count. Periodic directions use the minimum
  * image.
  *
@@ -68,7 +69,10 @@ struct neighbours {
 	uint32_t *inner;      /* capacity: of those, within inner_cutoff (listed first) */
 	double inner_cutoff;  /* m; = cutoff until neighbours_split */
 	double inner_radius;  /* m: the largest operator radius the inner part serves */
-	uint32_t *list;       /* capacity * max_per */
+	uint32_t *list;       /* capacity * max_per: the build's slots */
+	uint32_t *packed;     /* the lists one after another, i's from start[i] */
+	size_t packed_len;    /* entries packed has room for */
+	size_t *start;        /* capacity + 1 */
 	const double *reach;  /* NULL: every list to the cut-off; else i's list to reach[i] (m,
 				 <= cutoff): particles of several sizes (neighbours_set_reach) */
 	const double *inner_scale; /* NULL: one inner cut-off and radius; else i's times
@@ -111,7 +115,8 @@ static inline void neighbours_scale_inner(struct neighbours *nb, const double *s
 }
 
 /* Rebuild the grid and every list from the current positions. On MPS_ERR_CAPACITY,
- * *worst receives the slot of a particle with too many neighbours. */
+ * *worst receives the slot of a particle with too many neighbours; MPS_ERR_SYSTEM: no
+ * memory to pack the lists into. */
 enum mps_status neighbours_build(struct neighbours *nb, const struct particles *p,
 				 size_t *worst) MPS_MUST_CHECK;
 
@@ -128,7 +133,7 @@ size_t neighbours_query(const struct neighbours *nb, const struct particles *p, 
 
 static inline const uint32_t *neighbours_of(const struct neighbours *nb, size_t i)
 {
-	return nb->list + i * nb->max_per;
+	return nb->packed + nb->start[i];
 }
 
 /* How many entries of i's list an operator of this radius must visit. */

@@ -251,9 +251,13 @@ void sim_memory_estimate(const struct domain *dom, int threads, struct sim_memor
 	m->capacity = (size_t)cap;
 	m->particles = cap * (double)MEM_PARTICLES;
 	/* the lists of the active slots: each writes the head of its fixed block of slots, so
-	 * every page of the blocks is touched; the ghosts' blocks are never written */
+	 * every page of the blocks is touched; the ghosts' blocks are never written. Then the
+	 * packed lists (neighbours.h), a disc of the cut-off at each particle's own spacing,
+	 * and their starts */
 	m->neighbours = cap * (double)MEM_NEIGHBOURS + active * slots * sizeof(uint32_t) +
-			cells * sizeof(uint32_t);
+			cells * sizeof(uint32_t) +
+			active * 3.141592653589793 * (cutoff / dx) * (cutoff / dx) * sizeof(uint32_t) +
+			cap * sizeof(size_t);
 	m->workspace = cap * (double)MEM_WORKSPACE;
 	if (g->levels > 0) /* sim_sizes.h: mixed and seven arrays (re_at .. scale) */
 		m->workspace += cap * (7.0 * sizeof(double) + 1.0);
@@ -334,6 +338,9 @@ static enum mps_status find_neighbours(const struct domain *dom, struct particle
 		sizes_reach(dom, p, w->reach, w->scale);
 	size_t worst = 0;
 	enum mps_status rc = neighbours_build(nb, p, &worst);
+	if (rc == MPS_ERR_SYSTEM)
+		return report_fail(rep, rc, "step %ld: out of memory for the packed neighbour lists",
+				   step + 1);
 	if (rc != MPS_OK)
 		return report_fail(rep, rc,
 				   "step %ld: particle id %lld has more than %zu neighbours within "
