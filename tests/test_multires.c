@@ -65,7 +65,7 @@
 #define K_LAP 3.1
 #define ROUNDOFF 1e-12
 
-static const struct op_sel all = {MPS_MASK(MPS_FLUID), MPS_MASK(MPS_FLUID)};
+static const struct op_sel all = {MPS_MASK(MPS_FLUID), MPS_MASK(MPS_FLUID), NULL};
 
 static void add(struct particles *p, double x, double y, double size)
 {

@@ -117,7 +117,7 @@ static struct errors measure(const struct particles *p, const struct neighbours 
 {
 	static double f[NP], u[NP], v[NP], q[NP], out[NP], gx[NP], gy[NP];
 	const double re = re_l0 * l0;
-	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
+	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE, NULL};
 	const double gnorm = hypot(fb, fc), div_exact = a1 + a4, lap_exact = 8.0;
 	double n0, lambda;
 	kernel_lattice_constants(re, l0, 0, &n0, &lambda);
@@ -244,7 +244,7 @@ static void check_oracle(struct particles *p)
 {
 	static double f[NP], u[NP], v[NP], q[NP], n[NP], gx[NP], gy[NP], gmx[NP], gmy[NP];
 	static double div[NP], lap[NP];
-	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
+	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE, NULL};
 	const double re = 2.1 * l0;
 	double n0, lambda;
 	kernel_lattice_constants(re, l0, 0, &n0, &lambda);
@@ -312,8 +312,8 @@ static void check_masks(struct particles *p)
 	struct neighbours *nb = make_neighbours(p);
 	for (size_t k = 0; k < p->count; k++)
 		n_all[k] = n_fluid[k] = -1.0;
-	op_number_density(p, nb, OP_UNIFORM(re), (struct op_sel){MPS_MASK_ACTIVE, MPS_MASK_ACTIVE}, n_all);
-	op_number_density(p, nb, OP_UNIFORM(re), (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK(MPS_FLUID)},
+	op_number_density(p, nb, OP_UNIFORM(re), (struct op_sel){MPS_MASK_ACTIVE, MPS_MASK_ACTIVE, NULL}, n_all);
+	op_number_density(p, nb, OP_UNIFORM(re), (struct op_sel){MPS_MASK(MPS_FLUID), MPS_MASK(MPS_FLUID), NULL},
 			  n_fluid);
 	double worst = 0.0;
 	int untouched = 1, changed = 0;
@@ -352,7 +352,7 @@ static void check_corrected(struct particles *p)
 {
 	static double f[NP], u[NP], v[NP], q[NP], div[NP], plain[NP];
 	static double gx[NP], gy[NP], gpx[NP], gpy[NP], gmx[NP], gmy[NP];
-	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
+	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE, NULL};
 	const double re = 2.1 * l0, amps[2] = {0.1, 0.3};
 	double n0, lambda;
 	kernel_lattice_constants(re, l0, 0, &n0, &lambda);
@@ -435,7 +435,7 @@ static double hs_error(struct particles *p, double amp, double re_l0)
 	double hl, hs;
 	kernel_lattice_moments(re, l0, &hl, &hs);
 	fill_fields(p, f, u, v, q);
-	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
+	const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE, NULL};
 	op_divergence_higher_order(p, nb, re, 2.0 / hs, all, 0, u, v, out);
 	double e = 0.0;
 	for (size_t k = 0; k < p->count; k++)

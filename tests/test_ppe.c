@@ -320,7 +320,7 @@ static void projection_rows(int corrected)
 		role[i] = p->type[i] == MPS_FLUID ? PPE_UNKNOWN : PPE_NONE;
 		P[i] = test_uniform01(&seed) - 0.5, y[i] = test_uniform01(&seed) - 0.5;
 	}
-	const struct op_sel fluid = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE};
+	const struct op_sel fluid = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE, NULL};
 	struct op_scale re = OP_UNIFORM(s->dom.re_g), n0 = OP_UNIFORM(s->dom.n0_g);
 	op_gradient(p, s->nb, re, n0, fluid, P, 0, corrected, gx, gy);
 	op_gradient(p, s->nb, re, n0, fluid, y, 0, corrected, hx, hy);

@@ -7,7 +7,7 @@
 
 #define FOR_SELECTED(p, s)                                                                  \
 	_Pragma("omp parallel for schedule(static)") for (size_t i = 0; i < (p)->count; i++) \
-		if (MPS_MASK((p)->type[i]) & (s).at)
+		if ((MPS_MASK((p)->type[i]) & (s).at) && !((s).skip && (s).skip[i]))
 
 /* d/n0 with d = 2, at particle i: the uniform value computed once by the caller. */
 static inline double two_over_n0(struct op_scale n0, size_t i, double uniform)

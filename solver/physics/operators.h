@@ -36,6 +36,8 @@
 struct op_sel {
 	unsigned at;    /* type mask of i */
 	unsigned over;  /* type mask of j */
+	const uint8_t *skip; /* NULL, or 1 at the i another form evaluates after (the mixed
+			      * rows of several sizes, sim_sizes.h), left as they are */
 };
 
 /* The divergence's wall rule for a pair (i, j) (docs/method.md Step 4): 1 when only the

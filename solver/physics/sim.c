@@ -196,7 +196,7 @@ enum mps_status sim_create(const struct config *cfg, struct sim **out, struct re
 	if (s->work.reach)
 		sizes_reach(dom, s->p, s->work.reach, s->work.scale);
 	if (neighbours_build(s->nb, s->p, &worst) == MPS_OK) {
-		const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE};
+		const struct op_sel all = {MPS_MASK_ACTIVE, MPS_MASK_ACTIVE, NULL};
 		if (dom->geo.levels > 0)
 			sizes_prepare(dom, s->p, s->nb, &s->work);
 		op_number_density(s->p, s->nb, radius_of(dom->re_n, s->work.re_n_at), all, s->p->n);
@@ -475,13 +475,23 @@ static size_t collide(const struct domain *dom, struct particles *p, const struc
 /* Steps 3-4 (and the closing divergence of Step 13): number density and the divergence of
  * the velocity in w->u_star at the current positions. */
 static const struct op_sel fluid_and_w1 = {MPS_MASK(MPS_FLUID) | MPS_MASK(MPS_WALL1),
-					   MPS_MASK_ACTIVE};
-static const struct op_sel fluid_only = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE};
+					   MPS_MASK_ACTIVE, NULL};
+static const struct op_sel fluid_only = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE, NULL};
+
+/* The selection s less the mixed rows where sizes differ: their values come from the
+ * operators across sizes (sim_sizes.h), evaluated after the uniform form over the same s. */
+static struct op_sel but_mixed(const struct domain *dom, const struct workspace *w,
+			       struct op_sel s)
+{
+	s.skip = dom->geo.levels > 0 ? w->mixed : NULL;
+	return s;
+}
 
 static void divergence(const struct domain *dom, const struct particles *p,
 		       const struct neighbours *nb, struct op_sel at, struct workspace *w)
 {
-	op_divergence(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g), at,
+	op_divergence(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g),
+		      but_mixed(dom, w, at),
 		      dom->cfg.divergence == MPS_DIV_CORRECTED, w->u_star, w->v_star, w->div);
 	if (dom->geo.levels > 0)
 		sizes_mixed_divergence(dom, p, nb, w, at, w->u_star, w->v_star, w->div);
@@ -494,11 +504,12 @@ static void source_divergence(const struct domain *dom, const struct particles *
 			      double *div)
 {
 	if (dom->cfg.ppe_source == MPS_SRC_HIGHER_ORDER)
-		op_divergence_higher_order(p, nb, dom->re_g, dom->coef_hs, at,
+		op_divergence_higher_order(p, nb, dom->re_g, dom->coef_hs, but_mixed(dom, w, at),
 					   dom->cfg.divergence == MPS_DIV_CORRECTED, w->u_star,
 					   w->v_star, div);
 	else
-		op_divergence(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g), at,
+		op_divergence(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g),
+			      but_mixed(dom, w, at),
 			      dom->cfg.divergence == MPS_DIV_CORRECTED, w->u_star, w->v_star, div);
 	if (dom->geo.levels > 0) /* config_steppable: zones take the divergence source */
 		sizes_mixed_divergence(dom, p, nb, w, at, w->u_star, w->v_star, div);
@@ -607,7 +618,8 @@ static void pressure_gradient(const struct domain *dom, struct particles *p,
 			      const struct neighbours *nb, struct workspace *w)
 {
 	boundary_dummy_pressure(dom, p, nb, w->role);
-	op_gradient(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g), fluid_only, p->p,
+	op_gradient(p, nb, radius_of(dom->re_g, w->re_g_at), OP_UNIFORM(dom->n0_g),
+		    but_mixed(dom, w, fluid_only), p->p,
 		    dom->cfg.gradient != MPS_GRAD_CORRECTED, dom->cfg.gradient != MPS_GRAD_MINIMUM,
 		    w->grad_px, w->grad_py);
 	if (dom->geo.levels > 0)
@@ -862,7 +874,8 @@ enum mps_status sim_step(struct sim *s, struct report *rep)
 	d->collisions = collide(dom, p, nb, w); /* Step 2 */
 	ctr->collisions_total += (long)d->collisions;
 	phase_time(&mark, &d->t_collision);
-	op_number_density(p, nb, radius_of(dom->re_n, w->re_n_at), fluid_and_w1, p->n); /* 3-4 */
+	op_number_density(p, nb, radius_of(dom->re_n, w->re_n_at), but_mixed(dom, w, fluid_and_w1),
+			  p->n); /* 3-4 */
 	if (sized)
 		sizes_mixed_density(dom, p, nb, w, fluid_and_w1);
 	source_divergence(dom, p, nb, fluid_and_w1, w, w->div);
