@@ -34,8 +34,7 @@ static struct mr_sizes mixed_of(const struct domain *dom, const struct particles
  * against 0.024); earlier, 1e-5 took 22.7 and the case's 1e-8 26.9 (docs/method.md 10.7). */
 #define CORRECT_START_TOL 1.0
 
-static const struct op_sel fluid_over_active = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE,
-							 NULL};
+static const struct op_sel fluid_over_active = {MPS_MASK(MPS_FLUID), MPS_MASK_ACTIVE, NULL};
 
 void sizes_reach(const struct domain *dom, const struct particles *p, double *reach,
 		 double *scale)
