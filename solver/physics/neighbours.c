@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/buffer.h"
+
 enum mps_status neighbours_create(const struct box *box, double cutoff, size_t capacity,
 				  size_t max_per, struct neighbours **out)
 {
@@ -248,17 +250,15 @@ enum mps_status neighbours_build(struct neighbours *nb, const struct particles *
 			*worst = (size_t)overflow;
 		return MPS_ERR_CAPACITY;
 	}
-	/* packed: kept between builds and grown a quarter beyond the need */
+	/* packed: kept between builds (base/buffer.h) */
 	nb->start[0] = 0;
 	for (size_t i = 0; i < p->count; i++)
 		nb->start[i + 1] = nb->start[i] + nb->count[i];
-	const size_t need = nb->start[p->count] + 1;
-	if (need > nb->packed_len) {
-		uint32_t *grown = realloc(nb->packed, (need + need / 4) * sizeof *grown);
-		if (!grown)
-			return MPS_ERR_SYSTEM;
-		nb->packed = grown, nb->packed_len = need + need / 4;
-	}
+	void *block = nb->packed;
+	if (!buffer_reserve(&block, &nb->packed_len, (nb->start[p->count] + 1) * sizeof *nb->packed,
+			    0))
+		return MPS_ERR_SYSTEM;
+	nb->packed = block;
 #pragma omp parallel for schedule(static)
 	for (size_t i = 0; i < p->count; i++)
 		memcpy(nb->packed + nb->start[i], nb->list + i * nb->max_per,

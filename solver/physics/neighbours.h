@@ -7,7 +7,8 @@
  * (re_max plus a skin, so that lists built at r^n serve the operators at r*). Lists are
  * built in fixed slots of max_per entries per particle (a particle with more neighbours is
  * MPS_ERR_CAPACITY, clustering, never silent truncation), then packed one after another
- * for the operators to read (docs/benchmarks.md: with zones 328 slots held about 40). Each list is in cell-scan order,
+ * for the operators to read (docs/benchmarks.md: with zones 328 slots for a disc of about
+ * 41). Each list is in cell-scan order,
  * so results are the same whatever the thread count. Periodic directions use the minimum
  * image.
  *
@@ -71,7 +72,7 @@ struct neighbours {
 	double inner_radius;  /* m: the largest operator radius the inner part serves */
 	uint32_t *list;       /* capacity * max_per: the build's slots */
 	uint32_t *packed;     /* the lists one after another, i's from start[i] */
-	size_t packed_len;    /* entries packed has room for */
+	size_t packed_len;    /* bytes in packed */
 	size_t *start;        /* capacity + 1 */
 	const double *reach;  /* NULL: every list to the cut-off; else i's list to reach[i] (m,
 				 <= cutoff): particles of several sizes (neighbours_set_reach) */

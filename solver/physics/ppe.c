@@ -9,6 +9,7 @@
 #include <string.h>
 #include <suitesparse/cholmod.h>
 
+#include "base/buffer.h"
 #include "base/clock.h"
 #include "physics/amg.h"
 #include "physics/csr.h"
@@ -49,11 +50,9 @@ struct ppe {
 	struct projection *proj;
 	uint32_t *pa_start, *pa_col, *pt_start, *pt_col;
 	double *pa_val, *pt_val;
-	/* ppe_correct's FGMRES vectors, kept between steps and grown as the unknowns grow (a
-	 * block allocated each step can come fresh from the kernel each step: 9,900 page faults
-	 * a step on the square's wake, docs/benchmarks.md) */
+	/* ppe_correct's FGMRES vectors, kept between steps (base/buffer.h) */
 	double *correct_mem;
-	size_t correct_len;
+	size_t correct_len; /* bytes */
 };
 
 enum mps_status ppe_create(size_t capacity, size_t max_per, enum mps_ppe_solver solver,
@@ -827,17 +826,13 @@ enum mps_status ppe_correct(struct ppe *s, const struct particles *p, const uint
 	/* V: m + 1 Arnoldi vectors, Z: m preconditioned ones, x, w; H (m + 1) x m, Givens c,
 	 * s, g; y */
 	const size_t len = (2 * m + 3) * n + (m + 1) * m + 3 * (m + 1) + m;
-	if (len > s->correct_len) { /* a quarter more (at most the capacity's), so that a growing
-				     * count reallocates seldom */
-		const size_t most = (2 * m + 3) * s->capacity + (m + 1) * m + 3 * (m + 1) + m;
-		const size_t more = len + len / 4 < most ? len + len / 4 : most;
-		const size_t want = more > len ? more : len;
-		double *grown = realloc(s->correct_mem, want * sizeof *grown);
-		if (!grown)
-			return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the pressure's "
-					   "correction (%zu unknowns)", n);
-		s->correct_mem = grown, s->correct_len = want;
-	}
+	/* a quarter more (at most the capacity's), so that a growing count reallocates seldom */
+	const size_t most = (2 * m + 3) * s->capacity + (m + 1) * m + 3 * (m + 1) + m;
+	void *block = s->correct_mem;
+	if (!buffer_reserve(&block, &s->correct_len, len * sizeof(double), most * sizeof(double)))
+		return report_fail(rep, MPS_ERR_SYSTEM, "out of memory for the pressure's "
+				   "correction (%zu unknowns)", n);
+	s->correct_mem = block;
 	double *mem = s->correct_mem;
 	double *V = mem, *Z = V + (m + 1) * n, *x = Z + m * n, *w = x + n;
 	double *H = w + n, *cs = H + (m + 1) * m, *sn = cs + (m + 1), *g = sn + (m + 1);

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/buffer.h"
 #include "physics/kernel.h"
 #include "physics/multires.h"
 #include "physics/operators.h"
@@ -167,11 +168,10 @@ static void defect(void *ctx, const double *x, double *out)
 	}
 }
 
-/* The stencils of the mixed rows, in w->defect_mem: built in blocks of the lists' slots, one
- * a row (its length unknown before), then packed row after row (the blocks, 328 slots for
- * about 30 entries at D/dx 25 at the body, span 32 MB and spread each row's entries over a
- * page of its own: docs/benchmarks.md); kept between steps and grown a quarter beyond the
- * need (a block allocated each step can come fresh from the kernel each step). */
+/* The stencils of the mixed rows, in w->defect_mem (base/buffer.h): built in blocks of the
+ * lists' slots, one a row (its length unknown before), then packed row after row (the
+ * blocks, 328 slots for about 30 entries at D/dx 25 at the body, span 32 MB and spread each
+ * row's entries over a page of its own: docs/benchmarks.md). */
 static enum mps_status defect_build(const struct domain *dom, const struct particles *p,
 				    const struct neighbours *nb, struct workspace *w,
 				    struct defect_ctx *c)
@@ -186,12 +186,8 @@ static enum mps_status defect_build(const struct domain *dom, const struct parti
 	/* val, diag (doubles), rows, start (size_t), col (uint32_t): each part 8-byte aligned */
 	const size_t n8 = m * slots + m + p->count + 1 + m + 1, n4 = m * slots + 2;
 	const size_t bytes = n8 * 8 + n4 * 4;
-	if (bytes > w->defect_len) {
-		void *grown = realloc(w->defect_mem, bytes + bytes / 4);
-		if (!grown)
-			return MPS_ERR_SYSTEM;
-		w->defect_mem = grown, w->defect_len = bytes + bytes / 4;
-	}
+	if (!buffer_reserve(&w->defect_mem, &w->defect_len, bytes, 0))
+		return MPS_ERR_SYSTEM;
 	double *val = w->defect_mem, *diag = val + m * slots;
 	size_t *rows = (size_t *)(diag + m), *start = rows + p->count + 1;
 	uint32_t *col = (uint32_t *)(start + m + 1);
