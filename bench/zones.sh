@@ -10,7 +10,9 @@
 #   each a developed wake of its case (the same state for both is best: docs/benchmarks.md,
 #   "Variable resolution", made by --init-from one D/dx = 10 state). A checkpoint of
 #   another geometry is refused by mpsflow bench.
-#   ROUNDS (default 3), STEPS, WARMUP (default 20 and 3), THREADS (default 2)
+#   ROUNDS (default 3), STEPS, WARMUP (default 20 and 3), THREADS (default 2), ZONED (the
+#   zoned case, default cases/square-re200-zoned.ini; cases/square-re200-z50.ini: D/dx = 50
+#   at the body)
 #   plus MPSFLOW, OUT_MD (bench/lib.sh)
 # How long: a round is about (STEPS + WARMUP) x 0.6 s on two threads of the 2-core machine,
 # most of it the uniform case's.
@@ -22,7 +24,7 @@ uni_ckpt=$1 zon_ckpt=$2
 ROUNDS=${ROUNDS:-3} STEPS=${STEPS:-20} WARMUP=${WARMUP:-3} THREADS=${THREADS:-2}
 uni=("$root/cases/square-re200-d10.ini" --set geometry.d_over_dx=25 --set time.cfl=0.2
 	--set time.t_end=10000 --restart "$uni_ckpt")
-zon=("$root/cases/square-re200-zoned.ini" --restart "$zon_ckpt")
+zon=("${ZONED:-$root/cases/square-re200-zoned.ini}" --restart "$zon_ckpt")
 mach=$(machine) rev=$(checkout)
 dir=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-zones.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
@@ -51,7 +53,7 @@ for c, name in (("uni", "uniform"), ("zon", "zoned")):
     js = runs[c]
     j = min(js, key=lambda x: abs(x["s_per_d_u"] - statistics.median(y["s_per_d_u"] for y in js)))
     med[c] = statistics.median(x["s_per_d_u"] for x in js)
-    lv = [j.get(f"particles_level{k}", 0) for k in range(3)]
+    lv = [j.get(f"particles_level{k}", 0) for k in range(4)]
     by = " + ".join(str(n) for n in lv if n) if j["d_over_dx_body"] != j["d_over_dx"] else ""
     print(f"| {name} | {j['d_over_dx_body']:g} / {j['d_over_dx']:g} | {j['particles']}"
           f"{' (' + by + ')' if by else ''} | {j['particles_active']} | {j['s_per_step']:.4g} | "
@@ -69,7 +71,8 @@ PY
 	echo
 	echo "## Variable resolution against uniform ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev)"
 	echo "Machine: $mach. $STEPS timed steps after $WARMUP warm-up, $ROUNDS rounds alternating;"
-	echo "uniform from $uni_ckpt, zoned from $zon_ckpt. Phases in s per step."
+	echo "uniform from $uni_ckpt, zoned (${ZONED:-cases/square-re200-zoned.ini}) from $zon_ckpt."
+	echo "Phases in s per step."
 	echo
 	echo "$table"
 } | tee -a "$OUT_MD"

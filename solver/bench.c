@@ -11,7 +11,7 @@
  * (the count `mpsflow check` reports for a case started from rest); particle_steps_per_s =
  * particles / s_per_step; ppe_fraction = (assembly + solve) / step; peak_rss_mb =
  * getrusage ru_maxrss (kB on Linux) in MB of 10^6 bytes, memory_per_particle_b = peak RSS
- * in bytes / particles; with zones particles_level0..2 the fluid particles of each level
+ * in bytes / particles; with zones particles_level0..L the fluid particles of each level
  * when the timed steps begin (d_over_dx_body the finest level's D/dx). */
 #include "bench.h"
 
@@ -157,7 +157,7 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 
 	const size_t particles = particles_count_type(s->p, MPS_FLUID);
 	const size_t active = count_active(s->p);
-	size_t per_level[3] = {0}; /* fluid particles by level (refine_level) */
+	size_t per_level[MPS_ZONES_MAX + 1] = {0}; /* fluid particles by level (refine_level) */
 	const int levels = s->dom.geo.levels;
 	for (size_t i = 0; i < s->p->count; i++)
 		if (s->p->type[i] == MPS_FLUID)

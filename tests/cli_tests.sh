@@ -498,10 +498,10 @@ resolution)
 		--set resolution.zone1_y0_over_d=-2.96)
 	expect "printf '%s' \"\$out\" | grep -q 'zone x/D \[-2.01, 9.99\], y/D \[-2.97, 3.03\]'" \
 		"zone edges snapped outward to the coarser level's cell edges"
-	refused() { # refused WHAT GREP --set...
+	refused() { # [CASE=FILE] refused WHAT GREP --set...
 		local what=$1 pat=$2
 		shift 2
-		"$bin" check "$c200" "$@" >/dev/null 2>"$work/err"
+		"$bin" check "${CASE:-$c200}" "$@" >/dev/null 2>"$work/err"
 		expect "[ $? -eq 2 ]" "$what: exit 2"
 		expect "grep -q -- \"$pat\" '$work/err'" "$what: the message names the key and the allowed range"
 	}
@@ -525,7 +525,15 @@ resolution)
 		--set resolution.levels=1 --set resolution.zone1_y0_over_d=4
 	refused "a finest D/dx past 400" "puts D/dx = 600 at the body (allowed: d_over_dx 2^levels <= 400)" \
 		--set resolution.levels=2 --set geometry.d_over_dx=150
-	refused "three levels" "resolution.levels" --set resolution.levels=3
+	refused "four levels" "'resolution.levels' = '4': out of range (allowed: \\[0, 3\\] levels)" \
+		--set resolution.levels=4
+	# three zones (four sizes): zone 3 inside zone 2 by level 3's strays' reach
+	CASE="$src/cases/square-re200-z50.ini" refused "zone 3 within the strays' reach of zone 2's edge" \
+		"zone3_y1_over_d = 1.2 (--set:1).*zone 2's y1 edge (the strays' reach k_max (l_3 + l_1)/2.*(allowed: zone3_y1_over_d <= 1.025)" \
+		--set resolution.zone3_y1_over_d=1.2
+	CASE="$src/cases/square-re200-z50.ini" refused "the body outside zone 3" \
+		"zone3_y1_over_d = 0.7 (--set:1).*body's wall layers .*(allowed: zone3_y1_over_d >= 0.72)" \
+		--set resolution.zone3_y1_over_d=0.7
 	printf '[resolution]\nlevels = 1\nzone1_x0_over_d = -9\n' >"$work/zones.ini"
 	"$bin" check "$work/zones.ini" >/dev/null 2>"$work/err"
 	expect "[ $? -eq 2 ] && grep -q 'zones.ini: resolution: resolution.zone1_x0_over_d = -9 (line 3)' '$work/err'" \

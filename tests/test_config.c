@@ -259,6 +259,10 @@ static const char good_case[] =
 	"zone2_x1_over_d = 2.5\n"
 	"zone2_y0_over_d = -1.1\n"
 	"zone2_y1_over_d = 1.3\n"
+	"zone3_x0_over_d = -0.8\n"
+	"zone3_x1_over_d = 1.5\n"
+	"zone3_y0_over_d = -0.7\n"
+	"zone3_y1_over_d = 0.9\n"
 	"transition_over_dx = 5\n"
 	"ppe_max_iter = 7\n"
 	"ppe_tol = 1e-7\n"
@@ -356,7 +360,8 @@ static void test_good_case(void)
 	CHECK(same(c.kick_time, 7.5) && same(c.kick_velocity_over_u, 0.1), "shedding");
 	CHECK(c.resolution_levels == 1 && same(c.zone_over_d[0][0], -3) &&
 		      same(c.zone_over_d[0][3], 4) && same(c.zone_over_d[1][1], 2.5) &&
-		      same(c.zone_over_d[1][2], -1.1) && same(c.transition_over_dx, 5) &&
+		      same(c.zone_over_d[1][2], -1.1) && same(c.zone_over_d[2][0], -0.8) &&
+		      same(c.zone_over_d[2][3], 0.9) && same(c.transition_over_dx, 5) &&
 		      c.ppe_corrections == 7 && same(c.ppe_correction_tol, 1e-7),
 	      "resolution");
 	CHECK(same(c.means_start, 40) && same(c.means_dx, 0.01) && same(c.means_x_min, 0.1) &&

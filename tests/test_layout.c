@@ -4,7 +4,8 @@
  *
  * Cases: the Taylor-Green box (cases/taylor-green.ini at D/dx = 20) with one zone, and the
  * square at Re = 200 (cases/square-re200-d10.ini, D/dx = 10) with two levels and the default
- * zones (D/dx 10 / 20 / 40). Oracles and tolerances:
+ * zones (D/dx 10 / 20 / 40), and with three (cases/square-re200-z50.ini, D/dx 6.25 / 12.5 /
+ * 25 / 50). Oracles and tolerances:
  *  - the cells (side l_i around each particle) of the fluid and the body tile the laid-out
  *    region: their areas sum to the fluid columns' and rows' extent on the coarsest lattice
  *    (1e-12 relative), and on the box no two cells overlap (an O(N^2) search, by more than
@@ -44,7 +45,7 @@ static void level_offsets(const struct config *c, int levels, double *o)
 static int level_of(double l, double dx0)
 {
 	int k = 0;
-	while (k < 2 && fabs(l - dx0 / (1 << k)) > 1e-9 * dx0)
+	while (k < MPS_ZONES_MAX && fabs(l - dx0 / (1 << k)) > 1e-9 * dx0)
 		k++;
 	return k;
 }
@@ -70,13 +71,13 @@ static void check_case(const char *name, const char *path, const char *const *se
 	struct particles *p = s->p;
 	const int L = c.resolution_levels;
 	const double dx0 = g->dx;
-	double o[3];
+	double o[MPS_ZONES_MAX + 1];
 	level_offsets(&c, L, o);
 	CHECK(fabs(g->offset - o[0]) < 1e-15, "%s: the coarsest offset %g (expected %g)", name,
 	      g->offset, o[0]);
 	/* tiling: the areas, the lattices, the zones */
 	double area = 0.0, worst_lattice = 0.0;
-	size_t per_level[3] = {0, 0, 0}, wrong_zone = 0, body_coarse = 0, w1_off = 0, nf = 0;
+	size_t per_level[MPS_ZONES_MAX + 1] = {0}, wrong_zone = 0, body_coarse = 0, w1_off = 0, nf = 0;
 	for (size_t i = 0; i < p->count; i++) {
 		if (p->type[i] == MPS_GHOST || p->wall[i] == MPS_WALL_SIDE ||
 		    p->wall[i] == MPS_WALL_PISTON)
@@ -119,14 +120,17 @@ static void check_case(const char *name, const char *path, const char *const *se
 	      wrong_zone);
 	CHECK(body_coarse == 0 && w1_off == 0, "%s: body at the finest level (%zu not), W1 on the "
 	      "faces (%zu not)", name, body_coarse, w1_off);
-	CHECK(nf == g->n_fluid0 && per_level[0] == g->n_level[0] && per_level[1] == g->n_level[1] &&
-	      per_level[2] == g->n_level[2], "%s: per-level counts %zu %zu %zu (geometry: %zu %zu %zu)",
-	      name, per_level[0], per_level[1], per_level[2], g->n_level[0], g->n_level[1],
-	      g->n_level[2]);
-	for (int k = 1; k <= L; k++)
-		CHECK(per_level[k] > 0, "%s: level %d has particles", name, k);
-	printf("%s: fluid per level %zu / %zu / %zu, %zu in all\n", name, per_level[0],
-	       per_level[1], per_level[2], nf);
+	CHECK(nf == g->n_fluid0, "%s: %zu fluid particles (geometry: %zu)", name, nf, g->n_fluid0);
+	printf("%s: fluid per level", name);
+	for (int k = 0; k <= MPS_ZONES_MAX; k++) {
+		CHECK(per_level[k] == g->n_level[k], "%s: level %d: %zu particles (geometry: %zu)",
+		      name, k, per_level[k], g->n_level[k]);
+		CHECK((per_level[k] > 0) == (k <= L), "%s: level %d: %zu particles with %d zones",
+		      name, k, per_level[k], L);
+		if (k <= L)
+			printf(" %s%zu", k ? "/ " : "", per_level[k]);
+	}
+	printf(", %zu in all\n", nf);
 	if (brute) { /* no two cells overlap */
 		size_t overlaps = 0;
 		for (size_t i = 0; i < p->count; i++)
@@ -219,6 +223,8 @@ int main(void)
 	check_case("taylor-green, one zone", "cases/taylor-green.ini", tg, 1);
 	const char *sq2[] = {"resolution.levels=2", NULL};
 	check_case("square Re 200, two levels", "cases/square-re200-d10.ini", sq2, 0);
+	const char *sq3[] = {NULL};
+	check_case("square Re 200, three levels", "cases/square-re200-z50.ini", sq3, 0);
 	const char *sq1[] = {"resolution.levels=1", "geometry.body_surface=half_out", NULL};
 	check_case("square Re 200, one level, half_out", "cases/square-re200-d10.ini", sq1, 0);
 	const char *uni[] = {NULL};

@@ -52,7 +52,7 @@ enum mps_body { MPS_BODY_NONE = 0, MPS_BODY_SQUARE = 1 };
 enum mps_body_surface { MPS_SURFACE_W1 = 0, MPS_SURFACE_HALF_OUT = 1 };
 enum mps_catalyst_error { MPS_CATALYST_CONTINUE = 0, MPS_CATALYST_STOP = 1 };
 
-#define MPS_CONFIG_NKEYS 84    /* keys in the table (keys.c checks it) */
+#define MPS_CONFIG_NKEYS 88    /* keys in the table (keys.c checks it) */
 #define MPS_CONFIG_MAX_PIPELINES 8 /* [catalyst.NAME] sections and --catalyst scripts */
 
 /* One in-situ pipeline: a [catalyst.NAME] section, or a --catalyst SCRIPT option (NAME =
@@ -67,6 +67,7 @@ struct config_pipeline {
 	int line;                  /* the section header's line; 0 = --catalyst; < 0 --set:N */
 	int origin_script, origin_interval; /* as origin[] of struct config */
 };
+#define MPS_ZONES_MAX 3 /* refined zones at most (resolution.levels): four particle sizes */
 #define MPS_CONFIG_MAX_KEYS 96 /* capacity of struct config's origin[] (above the table size) */
 
 struct config {
@@ -162,10 +163,11 @@ struct config {
 
 	/* [resolution] refined zones around the body (docs/method.md 10): level k has D/dx =
 	 * geometry.d_over_dx 2^k; zone k (k = 1 .. levels) is a box in x/D, y/D from the body's
-	 * centre, zone 2 inside zone 1. Reported by `mpsflow check`; the time step splits and
-	 * merges particles at their edges. */
-	int resolution_levels;       /* refined zones, 0 (uniform) .. 2, default 0 */
-	double zone_over_d[2][4];    /* zone k+1: x0, x1, y0, y1 over D from the body's centre */
+	 * centre, each inside the one before. Reported by `mpsflow check`; the time step splits
+	 * and merges particles at their edges. */
+	int resolution_levels;       /* refined zones, 0 (uniform) .. MPS_ZONES_MAX, default 0 */
+	double zone_over_d[MPS_ZONES_MAX][4]; /* zone k+1: x0, x1, y0, y1 over D from the body's
+					       * centre */
 	double transition_over_dx;   /* margin of a zone's edge to the next zone, the body and the
 				      * domain's ends, in the coarser level's spacing; default 4 */
 	int ppe_corrections;         /* resolution.ppe_max_iter: most outer iterations of the

@@ -142,8 +142,9 @@ static int zone_edge_ok(const struct config *c, const char *file, struct report 
 
 /* The refined zones (docs/method.md 10): a transition no narrower than the kernel, the
  * finest D/dx within geometry.d_over_dx's range, each box the right way round, zone 1
- * inside the fluid (upstream of the outlet band), zone 2 inside zone 1, the body inside the
- * finest with its wall layers, each with the transition's margin in the coarser spacing. */
+ * inside the fluid (upstream of the outlet band), zone k + 1 inside zone k, the body inside
+ * the finest with its wall layers, each with the transition's margin in the coarser
+ * spacing. */
 static int zones_ok(const struct config *c, const char *file, struct report *rep)
 {
 	const int levels = c->resolution_levels;
@@ -195,29 +196,32 @@ static int zones_ok(const struct config *c, const char *file, struct report *rep
 	    !zone_edge_ok(c, file, rep, 0, 3, -HUGE_VAL, c->height / D - cy - m1, "the upper wall",
 			  NULL))
 		return 0;
-	if (levels == 2) {
-		/* Where the flow can carry the finest particles out of zone 2 (every edge but
-		 * the upstream one of an inflow channel), zone 1's edge also lies beyond the finest
-		 * strays' reach (physics/refine.h): k_max (l_2 + l_0)/2 + 2 l_0 from the edge a stray
-		 * leaves the fluid, so that a block leaving zone 2 has four middle spacings to merge
-		 * first (candidates from half a spacing, strays by nearness from two, one to meet,
-		 * one where zone 2 snaps outward). With zone 2's upper edge at 2 D and zone 1's at 2.5
-		 * D (0.5 D; this margin 0.95 D at D/dx 6.25 / 12.5 / 25) the Re = 200 wake blew up
-		 * 50 steps after --init-from at zone 2's downstream corner (docs/stability.md). */
-		const double m2 = (t + 1.0) * dx0 / 2 / D;
+	for (int j = 1; j < levels; j++) {
+		/* Zone j + 1 inside zone j with the transition in level j's spacing. Where the
+		 * flow can carry level j + 1's particles out of zone j + 1 (every edge but the
+		 * upstream one of an inflow channel), zone j's edge also lies beyond those strays'
+		 * reach (physics/refine.h): k_max (l_{j+1} + l_{j-1})/2 + 2 l_{j-1} from the edge a
+		 * stray leaves the fluid, so that a block leaving zone j + 1 has four spacings of
+		 * level j to merge first (candidates from half a spacing, strays by nearness from
+		 * two, one to meet, one where zone j + 1 snaps outward). With zone 2's upper edge
+		 * at 2 D and zone 1's at 2.5 D (0.5 D; this margin 0.95 D at D/dx 6.25 / 12.5 / 25)
+		 * the Re = 200 wake blew up 50 steps after --init-from at zone 2's downstream
+		 * corner (docs/stability.md). */
+		const double lj = dx0 / (1 << j), m2 = (t + 1.0) * lj / D;
 		const double k = fmax(c->re_l_over_dx, fmax(c->re_n_over_dx, c->re_g_over_dx));
-		const double ms = (config_stray_reach(k, dx0 / 4, dx0) + 4.0 * dx0 / 2) / D;
+		const double ms = (config_stray_reach(k, lj / 2, 2 * lj) + 4.0 * lj) / D;
 		char why[192];
-		snprintf(why, sizeof why, "the finest strays' reach k_max (l_2 + l_0)/2 + 2 l_0 and "
-			 "four middle spacings to merge, %.4g D with k_max = %g", ms, k);
+		snprintf(why, sizeof why, "the strays' reach k_max (l_%d + l_%d)/2 + 2 l_%d and "
+			 "four spacings of level %d to merge, %.4g D with k_max = %g", j + 1, j - 1,
+			 j - 1, j, ms, k);
 		for (int e = 0; e < 4; e++) {
 			const int upper = e % 2;
 			const int out = e > 0 || c->x_boundary != MPS_X_INFLOW_OUTFLOW;
 			const double m = out ? fmax(m2, ms) : m2;
-			snprintf(what, sizeof what, "zone 1's %s edge", zone_edge[e]);
-			if (!zone_edge_ok(c, file, rep, 1, e,
-					  upper ? -HUGE_VAL : c->zone_over_d[0][e] + m,
-					  upper ? c->zone_over_d[0][e] - m : HUGE_VAL, what,
+			snprintf(what, sizeof what, "zone %d's %s edge", j, zone_edge[e]);
+			if (!zone_edge_ok(c, file, rep, j, e,
+					  upper ? -HUGE_VAL : c->zone_over_d[j - 1][e] + m,
+					  upper ? c->zone_over_d[j - 1][e] - m : HUGE_VAL, what,
 					  out && ms > m2 ? why : NULL))
 				return 0;
 		}

@@ -250,7 +250,7 @@ const struct key config_keys[] = {
 	KEY("resolution", "levels", K_INT, resolution_levels, "levels", "0",
 	    "refined zones nested around the body, each at twice the particles across D of the "
 	    "one around it (docs/method.md 10); 0 = uniform. Particles split entering a zone "
-	    "and merge leaving it (10.7)", CC(0, 2)),
+	    "and merge leaving it (10.7)", CC(0, MPS_ZONES_MAX)),
 	ZONE_KEY(1, 0, "x0", "upstream edge x", "-2"),
 	ZONE_KEY(1, 1, "x1", "downstream edge x", "10"),
 	ZONE_KEY(1, 2, "y0", "lower edge y", "-3"),
@@ -259,6 +259,10 @@ const struct key config_keys[] = {
 	ZONE_KEY(2, 1, "x1", "downstream edge x", "3"),
 	ZONE_KEY(2, 2, "y0", "lower edge y", "-1.5"),
 	ZONE_KEY(2, 3, "y1", "upper edge y", "1.5"),
+	ZONE_KEY(3, 0, "x0", "upstream edge x", "-0.9"),
+	ZONE_KEY(3, 1, "x1", "downstream edge x", "2"),
+	ZONE_KEY(3, 2, "y0", "lower edge y", "-1"),
+	ZONE_KEY(3, 3, "y1", "upper edge y", "1"),
 	KEY("resolution", "transition_over_dx", K_REAL, transition_over_dx, "dx", "4",
 	    "margin of a zone's edge to the next zone inside it, to the body and to the domain's "
 	    "ends, in the coarser level's spacing", GE(0),

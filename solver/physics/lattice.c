@@ -19,7 +19,7 @@ static long at_or_above(double v, double c, double o, double dx)
 /* The layout being made: the pool (NULL: only count), the counts, and a failure flag. */
 struct emit {
 	struct particles *p;
-	size_t k, nf, nw1, nwd, n_level[3];
+	size_t k, nf, nw1, nwd, n_level[MPS_ZONES_MAX + 1];
 	int failed;
 };
 
@@ -76,7 +76,7 @@ static void node(struct emit *e, const struct config *c, const struct geometry *
 
 /* The zones as the case gives them (m, absolute): zone k+1 is z[k] = x0, x1, y0, y1. */
 struct zones {
-	double z[2][4];
+	double z[MPS_ZONES_MAX][4];
 };
 
 /* The cell of side h around (x, y) overlaps zone z (x0, x1, y0, y1) with positive area. */

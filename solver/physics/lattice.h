@@ -28,13 +28,15 @@
 /* The snapped geometry on the body-aligned lattice (docs/method.md section 1). */
 struct geometry {
 	double dx;                 /* m, particle spacing l0 (the coarsest level's) */
-	double offset;             /* lattice offset o (0 or 1/2; 1/4 or 1/2 with zones) */
+	double offset;             /* lattice offset o (0 or 1/2; with zones o_0 below) */
 	int levels;                /* refined zones (resolution.levels): level k has spacing
 				      dx / 2^k, the finest is body-aligned */
-	double level_offset[3];    /* level k's lattice offset o_k (level 0's is `offset`) */
-	double zone[2][4];         /* m: zone k+1's x0, x1, y0, y1, snapped outward to level
-				      k's cell edges (the union of the cells it refines) */
-	size_t n_level[3];         /* initial fluid particles of each level */
+	double level_offset[MPS_ZONES_MAX + 1]; /* level k's lattice offset o_k (level 0's:
+						   `offset`) */
+	double zone[MPS_ZONES_MAX][4]; /* m: zone k+1's x0, x1, y0, y1, snapped outward to
+					  level k's cell edges (the union of the cells it
+					  refines) */
+	size_t n_level[MPS_ZONES_MAX + 1]; /* initial fluid particles of each level */
 	double body_half;          /* m, half the side of the body's W1 ring: D/2 - body_gap */
 	double body_gap;           /* m, how far the body's faces lie outside its W1 centres:
 				      0 (geometry.body_surface = w1) or dx/2 (half_out) */

@@ -33,11 +33,11 @@ struct refine_counts {
 	size_t left;     /* the finest strays that left the fluid */
 };
 
-/* The level of a spacing l against the coarsest spacing dx (0 .. 2). */
+/* The level of a spacing l against the coarsest spacing dx (0 .. MPS_ZONES_MAX). */
 static inline int refine_level(double l, double dx)
 {
 	int k = 0;
-	while (k < 2 && l < 0.75 * dx / (double)(1 << k))
+	while (k < MPS_ZONES_MAX && l < 0.75 * dx / (double)(1 << k))
 		k++;
 	return k;
 }

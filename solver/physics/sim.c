@@ -129,7 +129,9 @@ static void workspace_destroy(struct workspace *w)
 /* The spacing (m) whose density the lists' slots are counted at: dx, or with zones dx/2. A
  * list reaches only its own particle's pair radii (sizes_reach), and zones nest one level
  * at a time, so the longest is a coarse particle's at a finer zone's edge: fewer than its
- * reach's disc at the finer density whatever the levels (test_layout: 89 of 328 slots). */
+ * reach's disc at the finer density whatever the levels (test_layout: 89 of 328 slots with
+ * two zones, 195 with three, a middle particle whose reach takes the coarsest level's pair
+ * radius beside a finer zone). */
 static double slots_dx(const struct geometry *g) { return g->levels > 0 ? 0.5 * g->dx : g->dx; }
 
 /* The neighbour lists (cut-off re_max + skin, split at the short radii) and the PPE. */
