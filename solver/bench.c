@@ -253,7 +253,7 @@ enum mps_status bench_case(const struct config *cfg, const struct bench_options 
 	line_put(&l, "warmup_steps", "%ld", o->warmup);
 	line_put(&l, "d_over_dx", "%.10g", cfg->d_over_dx);
 	line_put(&l, "d_over_dx_body", "%.10g", cfg->d_over_dx * (double)(1 << levels));
-	for (int k = 0; k <= 2; k++) {
+	for (int k = 0; k <= MPS_ZONES_MAX; k++) {
 		char key[32];
 		snprintf(key, sizeof key, "particles_level%d", k);
 		line_put(&l, key, "%zu", per_level[k]);

@@ -104,7 +104,7 @@ j = json.loads(sys.argv[1])
 want = dict(line.split() for line in sys.argv[2].splitlines())
 got = {str(k): j["particles_level%d" % k] for k in range(2)}
 assert got == {k: int(v) for k, v in want.items()}, "levels %s, check %s" % (got, want)
-assert sum(got.values()) == j["particles"] and j["particles_level2"] == 0, "sum"
+assert sum(got.values()) == j["particles"] and j["particles_level2"] == j["particles_level3"] == 0, "sum"
 assert j["d_over_dx_body"] == 40 and j["d_over_dx"] == 20, "D/dx"
 ' "$(printf '%s\n' "$out" | tail -n 1)" "$levels" 2>&1)
 expect "[ $? -eq 0 ] && [ -n '$levels' ]" "particles by level = check's layout ($err)"
