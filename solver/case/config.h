@@ -234,7 +234,7 @@ static inline double config_re(const struct config *c) { return c->u * c->d / c-
 /* The reach of a stray of spacing l_fine among particles of spacing l_coarse (refine.h):
  * the largest pair radius k_max (l_fine + l_coarse)/2 and two coarse spacings. Where it
  * comes to the coarse level a stray leaves the fluid (refine.c); `mpsflow check` keeps zone
- * 2 that far and more inside zone 1 (finish.c). */
+ * j + 1 that far and more inside zone j (finish.c). */
 static inline double config_stray_reach(double k_max, double l_fine, double l_coarse)
 {
 	return k_max * 0.5 * (l_fine + l_coarse) + 2.0 * l_coarse;
