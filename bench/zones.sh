@@ -53,7 +53,7 @@ for c, name in (("uni", "uniform"), ("zon", "zoned")):
     js = runs[c]
     j = min(js, key=lambda x: abs(x["s_per_d_u"] - statistics.median(y["s_per_d_u"] for y in js)))
     med[c] = statistics.median(x["s_per_d_u"] for x in js)
-    lv = [j.get(f"particles_level{k}", 0) for k in range(4)]
+    lv = [j[k] for k in sorted(j) if k.startswith("particles_level")]
     by = " + ".join(str(n) for n in lv if n) if j["d_over_dx_body"] != j["d_over_dx"] else ""
     print(f"| {name} | {j['d_over_dx_body']:g} / {j['d_over_dx']:g} | {j['particles']}"
           f"{' (' + by + ')' if by else ''} | {j['particles_active']} | {j['s_per_step']:.4g} | "

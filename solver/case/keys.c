@@ -259,7 +259,7 @@ const struct key config_keys[] = {
 	ZONE_KEY(2, 1, "x1", "downstream edge x", "3"),
 	ZONE_KEY(2, 2, "y0", "lower edge y", "-1.5"),
 	ZONE_KEY(2, 3, "y1", "upper edge y", "1.5"),
-	ZONE_KEY(3, 0, "x0", "upstream edge x", "-0.9"),
+	ZONE_KEY(3, 0, "x0", "upstream edge x", "-0.75"),
 	ZONE_KEY(3, 1, "x1", "downstream edge x", "2"),
 	ZONE_KEY(3, 2, "y0", "lower edge y", "-1"),
 	ZONE_KEY(3, 3, "y1", "upper edge y", "1"),
