@@ -12,7 +12,9 @@
 #   another geometry is refused by mpsflow bench.
 #   ROUNDS (default 3), STEPS, WARMUP (default 20 and 3), THREADS (default 2), ZONED (the
 #   zoned case, default cases/square-re200-zoned.ini; cases/square-re200-z50.ini: D/dx = 50
-#   at the body)
+#   at the body), UNIFORM (the uniform case file, run as it stands; default
+#   cases/square-re200-d10.ini at D/dx = 25 and CFL 0.2; cases/square-re1000.ini: Re = 1000's)
+#   ZONED_SETS (KEY=VALUE ... for the zoned case, e.g. resolution.ppe_tol=1e-4)
 #   plus MPSFLOW, OUT_MD (bench/lib.sh)
 # How long: a round is about (STEPS + WARMUP) x 0.6 s on two threads of the 2-core machine,
 # most of it the uniform case's.
@@ -22,9 +24,14 @@ set -euo pipefail
 [ $# -eq 2 ] || { sed -n '9p' "$0" >&2; exit 2; }
 uni_ckpt=$1 zon_ckpt=$2
 ROUNDS=${ROUNDS:-3} STEPS=${STEPS:-20} WARMUP=${WARMUP:-3} THREADS=${THREADS:-2}
-uni=("$root/cases/square-re200-d10.ini" --set geometry.d_over_dx=25 --set time.cfl=0.2
-	--set time.t_end=10000 --restart "$uni_ckpt")
+if [ -n "${UNIFORM:-}" ]; then
+	uni=("$UNIFORM" --restart "$uni_ckpt")
+else
+	uni=("$root/cases/square-re200-d10.ini" --set geometry.d_over_dx=25 --set time.cfl=0.2
+		--set time.t_end=10000 --restart "$uni_ckpt")
+fi
 zon=("${ZONED:-$root/cases/square-re200-zoned.ini}" --restart "$zon_ckpt")
+for kv in ${ZONED_SETS:-}; do zon+=(--set "$kv"); done
 mach=$(machine) rev=$(checkout)
 dir=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-zones.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
@@ -71,7 +78,7 @@ PY
 	echo
 	echo "## Variable resolution against uniform ($(date -u '+%Y-%m-%d %H:%M UTC'), checkout $rev)"
 	echo "Machine: $mach. $STEPS timed steps after $WARMUP warm-up, $ROUNDS rounds alternating;"
-	echo "uniform from $uni_ckpt, zoned (${ZONED:-cases/square-re200-zoned.ini}) from $zon_ckpt."
+	echo "uniform (${UNIFORM:-cases/square-re200-d10.ini at D/dx = 25}) from $uni_ckpt, zoned (${ZONED:-cases/square-re200-zoned.ini}${ZONED_SETS:+ with $ZONED_SETS}) from $zon_ckpt."
 	echo "Phases in s per step."
 	echo
 	echo "$table"

@@ -39,7 +39,8 @@
 #              Taylor-Green patch case running with splits
 #   check      `check` prints the snapped extents and counts of the paper's D/dx = 25 channel
 #              (docs/method.md section 1: W1 rows at y_c +/- 150.5 dx, piston at x_c - 175.5 dx,
-#              625 x 300 fluid); `check --keys` lists every key
+#              625 x 300 fluid); `check --keys` lists every key; every case file shipped
+#              in cases/ is valid input (check exits 0)
 #   paraview   pvpython opens a run's particles.hdf.series (tests/pv_check_output.py)
 #   shedding   the coarse Re = 200 square sheds (tests/check_wake.py shedding): a shortened
 #              domain (16 D x 8 D, body at (5 D, 4 D), blockage 1/8), D/dx = 8, CFL 0.2,
@@ -466,6 +467,10 @@ check)
 	expect "printf '%s' \"\$out\" | grep -q 'fluid 187500,'" "625 x 300 fluid particles"
 	expect "printf '%s' \"\$out\" | grep -q '300 fluid rows'" "inflow column of 300"
 	expect "printf '%s' \"\$out\" | grep -q 'chosen dt = 1 s = 0.004 D/U'" "dt from CFL 0.1"
+	for c in "$src"/cases/*.ini; do
+		"$bin" check "$c" >/dev/null 2>"$work/check.err"
+		expect "[ $? -eq 0 ]" "$(basename "$c") is valid input (check exits 0)$(head -c 300 "$work/check.err")"
+	done
 	keys=$("$bin" check --keys | grep -c '^[a-z]*\.[a-z_]* ')
 	expect "[ $keys -ge 56 ]" "check --keys lists $keys keys"
 	expect "cmp -s <(\"$bin\" check --keys --markdown) <(sed -n '/^| section | key /,/^[^|]/p' '$src/docs/case-keys.md' | grep '^|')" \
