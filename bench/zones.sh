@@ -31,7 +31,8 @@ else
 		--set time.t_end=10000 --restart "$uni_ckpt")
 fi
 zon=("${ZONED:-$root/cases/square-re200-zoned.ini}" --restart "$zon_ckpt")
-for kv in ${ZONED_SETS:-}; do zon+=(--set "$kv"); done
+read -r -a zoned_sets <<<"${ZONED_SETS:-}"
+for kv in "${zoned_sets[@]}"; do zon+=(--set "$kv"); done
 mach=$(machine) rev=$(checkout)
 dir=$(mktemp -d "${TMPDIR:-/tmp}/mpsflow-zones.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
